@@ -7,9 +7,10 @@
   * No multicast: discovery uses unicast to the initial peer 127.0.0.1 only.
   * Built-in transports are disabled, so nothing else is opened.
 
-  Loaded through FASTDDS_DEFAULT_PROFILES_FILE (railprof_ros.env sets it unless the user already
-  has one). Used together with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
-  An integrator who wants the nodes on a real network uses their own profile instead.
+  Loaded through FASTDDS_DEFAULT_PROFILES_FILE, which railprof_ros.env always sets in the local
+  scope, with ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT (never LOCALHOST: rmw_fastrtps would add
+  its own UDP transport on every interface). An integrator who wants the nodes on a real network
+  sets RAILPROF_DDS_SCOPE=network and uses their own profile.
 -->
 <dds xmlns="http://www.eprosima.com">
   <profiles>

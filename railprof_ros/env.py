@@ -6,15 +6,17 @@ sourced by hand:
 * ``AMENT_PREFIX_PATH`` gets the venv prefix prepended, so the ament index finds the rmw
   implementation, the message packages from the wheels and ``railprof_msgs`` built into the venv.
 * ``RMW_IMPLEMENTATION`` defaults to ``rmw_fastrtps_cpp`` (the one the wheels ship).
-* DDS scope: unless ``RAILPROF_DDS_SCOPE=network``, DDS is confined to this machine by the
-  shipped Fast DDS profile ``config/fastdds_localhost.xml`` (shared memory + UDP bound to
-  127.0.0.1, unicast discovery to 127.0.0.1, no multicast) with
-  ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT``, which lets that profile govern alone. Without
-  the profile (or when the user has their own ``FASTDDS_DEFAULT_PROFILES_FILE``) the range is
-  ``LOCALHOST``. Why not LOCALHOST with the profile: for LOCALHOST, rmw_fastrtps appends its own
-  unrestricted UDPv4 transport, which binds sockets on 0.0.0.0 and on every interface address
-  (measured: outbound traffic still went only to 127.0.0.1, but the node listened on eth0).
-  Variables the user has already set are never overridden (unless ``force``).
+* DDS scope: unless ``RAILPROF_DDS_SCOPE=network``, DDS is confined to this machine whatever the
+  caller's environment says: the shipped Fast DDS profile ``config/fastdds_localhost.xml`` (shared
+  memory + UDP bound to 127.0.0.1, unicast discovery to 127.0.0.1, no multicast, built-in
+  transports off) with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT``, which lets that profile
+  govern alone, and ``RMW_IMPLEMENTATION=rmw_fastrtps_cpp`` (the profile is Fast DDS's). Variables
+  that would widen it are removed (:data:`WIDENING_VARIABLES`: static peers, a discovery server,
+  Fast DDS's built-in transport choice, the legacy ``ROS_LOCALHOST_ONLY``) and a user's own
+  profile file is replaced. Why never ``LOCALHOST``: for LOCALHOST (and SUBNET) rmw_fastrtps
+  appends its own unrestricted UDPv4 transport, which binds sockets on 0.0.0.0 and on every
+  interface address (measured here: the node listened on eth0). ``RAILPROF_DDS_SCOPE=network`` is
+  the one way out: then the DDS variables are left as the user set them.
 * ``ROS_DOMAIN_ID`` is left alone unless asked for (``domain_id=...`` or ``"auto"`` for a
   per-run id derived from the pid, probing for a domain nobody on this host is using).
 
@@ -79,21 +81,39 @@ def pick_domain_id(seed: int | None = None) -> int:
     return _DOMAIN_LO + start
 
 
-def localhost_settings(*, use_profile: bool = True) -> dict[str, str]:
+#: Variables through which the caller's environment could widen DDS beyond this host; removed in
+#: the local scope.
+WIDENING_VARIABLES = ("ROS_STATIC_PEERS", "ROS_LOCALHOST_ONLY", "ROS_DISCOVERY_SERVER",
+                      "ROS_SUPER_CLIENT", "FASTDDS_BUILTIN_TRANSPORTS",
+                      "FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_ENVIRONMENT_FILE")
+
+
+def localhost_settings() -> dict[str, str]:
     """The variables that confine DDS to this machine (see the module docstring)."""
-    if use_profile and FASTDDS_LOCALHOST_PROFILE.is_file():
-        return {"FASTDDS_DEFAULT_PROFILES_FILE": str(FASTDDS_LOCALHOST_PROFILE),
-                "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT"}
-    return {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    if not FASTDDS_LOCALHOST_PROFILE.is_file():
+        from railprof_core.errors import RailprofError
+        raise RailprofError(f"the Fast DDS profile {FASTDDS_LOCALHOST_PROFILE} that keeps DDS on this "
+                            "machine is missing: reinstall railprof, or set RAILPROF_DDS_SCOPE=network "
+                            "and configure DDS yourself")
+    return {"RMW_IMPLEMENTATION": "rmw_fastrtps_cpp",
+            "FASTDDS_DEFAULT_PROFILES_FILE": str(FASTDDS_LOCALHOST_PROFILE),
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT"}
+
+
+def dds_scope() -> str:
+    """``"network"`` when ``RAILPROF_DDS_SCOPE=network``, else ``"localhost"``."""
+    scope = os.environ.get("RAILPROF_DDS_SCOPE", "localhost").strip().lower()
+    return "network" if scope == "network" else "localhost"
 
 
 def prepare(*, localhost: bool | None = None, domain_id: int | str | None = None,
             force: bool = False) -> dict[str, str]:
     """Set the environment rclpy and Fast DDS read. Idempotent; call before importing rclpy.
 
-    ``localhost``: confine DDS to this host (default: yes unless ``RAILPROF_DDS_SCOPE=network``).
+    ``localhost``: confine DDS to this host (default: yes unless ``RAILPROF_DDS_SCOPE=network``);
+    confinement overrides whatever DDS variables the caller set.
     ``domain_id``: an int, ``"auto"`` (:func:`pick_domain_id` unless already set) or None (leave).
-    ``force``: override values already in the environment (tests and CI use this).
+    ``force``: with ``"auto"``, pick a fresh domain even when ``ROS_DOMAIN_ID`` is set (tests).
     Returns the ROS/DDS variables as now set.
     """
     prefix = str(venv_prefix())
@@ -101,17 +121,11 @@ def prepare(*, localhost: bool | None = None, domain_id: int | str | None = None
     os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
     if localhost is None:
-        localhost = os.environ.get("RAILPROF_DDS_SCOPE", "localhost").lower() != "network"
-    user_range = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "").upper()
-    if localhost and not force and user_range in ("SUBNET", "OFF"):
-        localhost = False  # the user chose the discovery range deliberately
+        localhost = dds_scope() == "localhost"
     if localhost:
-        own_profile = not force and "FASTDDS_DEFAULT_PROFILES_FILE" in os.environ
-        for k, v in localhost_settings(use_profile=not own_profile).items():
-            if force:
-                os.environ[k] = v
-            else:
-                os.environ.setdefault(k, v)
+        for k in WIDENING_VARIABLES:
+            os.environ.pop(k, None)
+        os.environ.update(localhost_settings())
 
     if domain_id == "auto":
         if force or "ROS_DOMAIN_ID" not in os.environ:
@@ -123,7 +137,7 @@ def prepare(*, localhost: bool | None = None, domain_id: int | str | None = None
         os.environ["ROS_DOMAIN_ID"] = str(d)
 
     keys = ("AMENT_PREFIX_PATH", "RMW_IMPLEMENTATION", "ROS_AUTOMATIC_DISCOVERY_RANGE",
-            "FASTDDS_DEFAULT_PROFILES_FILE", "ROS_DOMAIN_ID")
+            "FASTDDS_DEFAULT_PROFILES_FILE", "ROS_DOMAIN_ID", *WIDENING_VARIABLES)
     return {k: os.environ[k] for k in keys if k in os.environ}
 
 
