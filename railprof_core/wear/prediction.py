@@ -80,7 +80,12 @@ class WearSettings:
     ``wheel_wear_fleet_vehicles``: None (default) keeps the wheels unworn (seed 003 assumption 1);
     N wears the mean fleet wheel too: the step's passes are shared by the fleet's N vehicles, and each
     wheel's wear from this section (the same patches, the law on ``wheel_material``) is averaged
-    over its circumference and over the vehicle's eight wheels."""
+    over its circumference and over the vehicle's eight wheels.
+    ``wear_scale``: factor on the rail wear law's rate (its wear coefficient: K of Archard/Jendel,
+    the Tγ/A rate function's k), 1 = the law as published; the calibration to a section's measured
+    history fits it (:mod:`railprof_core.wear.calibration`). With steps sized by
+    ``max_depth_per_step_mm`` a run at scale k passes through the same profiles as the unscaled run,
+    after 1/k times the passes (tests/test_wear_calibration.py)."""
 
     passes_per_step: float = 2500.0
     max_depth_per_step_mm: float | None = None
@@ -104,6 +109,7 @@ class WearSettings:
     dynamics_zones: int = 5
     wheel_wear_fleet_vehicles: int | None = None
     wheel_material: str = "CL60"
+    wear_scale: float = 1.0
     dynamics: Settings = field(default_factory=Settings)
 
     def __post_init__(self) -> None:
@@ -116,6 +122,8 @@ class WearSettings:
             raise ParameterError("the section spacing d_c must be a whole multiple of the sample spacing d_m")
         if self.wheel_wear_fleet_vehicles is not None and not self.wheel_wear_fleet_vehicles >= 1:
             raise ParameterError("the fleet for wheel wear needs at least one vehicle")
+        if not (math.isfinite(self.wear_scale) and self.wear_scale > 0.0):
+            raise ParameterError(f"the wear scale (calibration factor) must be a positive number, got {self.wear_scale!r}")
 
 
 QUICK = dict(region_length_m=2.0, lead_in_m=20.0, dt_s=2e-4, dynamics_zones=1)
@@ -488,6 +496,8 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
                                     np.ascontiguousarray(pw.y_mm), width, wdepth, ww, wheel_arc.step_mm, acc_w)
     if progress:
         progress(0.85)
+    acc *= st.wear_scale
+    patch_area *= st.wear_scale
     passes = st.passes_per_step
     if st.max_depth_per_step_mm is not None:  # sized on the depth the update applies: after the moving average
         passes = passes_for_max_depth(np.concatenate([

@@ -1,0 +1,33 @@
+"""Calibration of the wear law (issue 13 §2): the scale of the law's rate and its fit to a measured
+change of the profile."""
+
+import numpy as np
+import pytest
+
+from railprof_core.errors import ParameterError
+from railprof_core.profiles import standard_profile
+from railprof_core.wear import WearSettings, predict_rail_wear
+
+from test_wear_prediction import R600
+
+
+def test_a_scaled_law_runs_through_the_unscaled_profiles_after_scaled_traffic():
+    # Exact identity of the loop with steps sized by depth: every step applies the same depth, so a
+    # law scaled by k reaches the unscaled run's profiles after 1/k of its passes.
+    chn, lm = standard_profile("CHN60"), standard_profile("LM")
+    runs = {k: predict_rail_wear(R600, lm, chn, chn, steps=2, quick=True,
+                                 settings=WearSettings(max_depth_per_step_mm=0.05, wear_scale=k))
+            for k in (1.0, 0.3)}
+    one, scaled = runs[1.0], runs[0.3]
+    np.testing.assert_allclose(scaled.cumulative_passes * 0.3, one.cumulative_passes, rtol=1e-10)
+    for p in (1, 2):
+        for rail in (0, 1):
+            for j in (0, one.chainage_m.size - 1):
+                np.testing.assert_allclose(scaled.arcs[p][rail][j].z_mm, one.arcs[p][rail][j].z_mm, atol=1e-9)
+    np.testing.assert_allclose(scaled.worn_area_mm2(), one.worn_area_mm2(), rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf")])
+def test_wear_scale_is_validated(bad):
+    with pytest.raises(ParameterError, match="wear scale"):
+        WearSettings(wear_scale=bad)
