@@ -153,6 +153,9 @@ MIGRATIONS: list[tuple[int, str, str]] = [
         applied_at  REAL NOT NULL
     );
     """),
+    (3, "sections: flange-back spacing of the wheelsets (campaign import)", """
+    ALTER TABLE sections ADD COLUMN flange_back_mm REAL;
+    """),
 ]
 SCHEMA_VERSION = MIGRATIONS[-1][0]
 
@@ -383,12 +386,12 @@ class CampaignStore:
         cols = ("section_id", "line", "start_chainage_m", "end_chainage_m", "radius_m", "cant_mm",
                 "transition_in_length_m", "circular_length_m", "transition_out_length_m",
                 "gauge_mm", "rail_inclination", "rail_profile", "rail_grade", "track_type",
-                "line_speed_kmh", "traffic_json", "updated_at")
+                "line_speed_kmh", "traffic_json", "flange_back_mm", "updated_at")
         vals = (s.section_id, s.line, float(s.start_chainage_m), float(s.end_chainage_m),
                 s.radius_m, s.cant_mm, s.transition_in_length_m, s.circular_length_m,
                 s.transition_out_length_m, s.gauge_mm, s.rail_inclination, s.rail_profile,
                 s.rail_grade, s.track_type.value, s.line_speed_kmh, json.dumps([asdict(t) for t in s.traffic]),
-                time.time())
+                _opt_float(s.flange_back_mm), time.time())
         updates = ", ".join(f"{c}=excluded.{c}" for c in cols[1:])
         with self._tx() as c:
             c.execute(f"INSERT INTO sections ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))}) "
@@ -654,7 +657,8 @@ def _section_from_row(r: sqlite3.Row) -> Section:
                    gauge_mm=r["gauge_mm"], rail_inclination=r["rail_inclination"], rail_profile=r["rail_profile"],
                    rail_grade=r["rail_grade"], track_type=TrackType(r["track_type"] or TrackType.BALLASTED.value),
                    line_speed_kmh=r["line_speed_kmh"],
-                   traffic=tuple(Traffic(**t) for t in json.loads(r["traffic_json"])))
+                   traffic=tuple(Traffic(**t) for t in json.loads(r["traffic_json"])),
+                   flange_back_mm=r["flange_back_mm"])
 
 
 def _measurement_from_row(r: sqlite3.Row) -> Measurement:

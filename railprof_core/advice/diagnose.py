@@ -307,7 +307,7 @@ def diagnose_section(campaign: Campaign, section: Section, *, y_mm: np.ndarray, 
             problems.append(str(exc))
     fleet = None
     try:
-        fleet = fleet_of(campaign, section.rail_profile, flange_back_mm, vehicle_flange_back_mm)
+        fleet = fleet_of(campaign, section.rail_profile, flange_back_mm or section.flange_back_mm, vehicle_flange_back_mm)
     except AdviceInputError as exc:
         problems.append(str(exc))
     if problems:

@@ -49,7 +49,8 @@ class Traffic:
 
 @dataclass(frozen=True)
 class Section:
-    """A curve (with its transitions) or a tangent of the line."""
+    """A curve (with its transitions) or a tangent of the line. ``flange_back_mm``: the wheelsets'
+    flange-back spacing on it, when the campaign says (else the advice's or the vehicle's)."""
 
     section_id: str
     radius_m: float = 0.0
@@ -66,10 +67,14 @@ class Section:
     line_speed_kmh: float = 80.0
     traffic: tuple[Traffic, ...] = ()
     line: str = ""
+    flange_back_mm: float | None = None
 
     def __post_init__(self) -> None:
         if not self.section_id:
             raise ParameterError("a section needs a section_id")
+        if self.flange_back_mm is not None and not 1300.0 <= self.flange_back_mm <= 1400.0:
+            raise ParameterError(f"section {self.section_id!r}: flange-back spacing {self.flange_back_mm:g} mm "
+                                 "is outside 1300 .. 1400 mm")
         if self.radius_m != 0.0 and abs(self.radius_m) < 50.0:
             raise ParameterError(f"section {self.section_id!r}: radius {self.radius_m:g} m is below 50 m")
         object.__setattr__(self, "track_type", TrackType(self.track_type))
