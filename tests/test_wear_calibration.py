@@ -27,7 +27,21 @@ def test_a_scaled_law_runs_through_the_unscaled_profiles_after_scaled_traffic():
     np.testing.assert_allclose(scaled.worn_area_mm2(), one.worn_area_mm2(), rtol=1e-9, atol=1e-12)
 
 
-@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf")])
+def test_per_rail_scales_apply_to_their_rail():
+    # one step on the same rails (same dynamics): the high rail's depth scaled, the low rail's not
+    chn, lm = standard_profile("CHN60"), standard_profile("LM")
+    one, two = (predict_rail_wear(R600, lm, chn, chn, steps=1, quick=True,
+                                  settings=WearSettings(passes_per_step=5000.0, wear_scale=k))
+                for k in (1.0, (0.5, 1.0)))
+    hi, lo = one.high, one.low
+    for j in range(one.chainage_m.size):
+        np.testing.assert_allclose(two.applied_depth_mm[0][hi][j], 0.5 * one.applied_depth_mm[0][hi][j],
+                                   rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(two.applied_depth_mm[0][lo][j], one.applied_depth_mm[0][lo][j], rtol=1e-9, atol=1e-12)
+    assert two.steps[0].patch_wear_area_mm2 == pytest.approx(two.steps[0].area_applied_mm2.sum(), rel=1e-9)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), (1.0, 0.0), (1.0, 2.0, 3.0)])
 def test_wear_scale_is_validated(bad):
     with pytest.raises(ParameterError, match="wear scale"):
         WearSettings(wear_scale=bad)

@@ -82,8 +82,9 @@ class WearSettings:
     wheel's wear from this section (the same patches, the law on ``wheel_material``) is averaged
     over its circumference and over the vehicle's eight wheels.
     ``wear_scale``: factor on the rail wear law's rate (its wear coefficient: K of Archard/Jendel,
-    the Tγ/A rate function's k), 1 = the law as published; the calibration to a section's measured
-    history fits it (:mod:`railprof_core.wear.calibration`). With steps sized by
+    the Tγ/A rate function's k), 1 = the law as published; one number for both rails or (high, low);
+    the calibration to a section's measured history fits it per rail
+    (:mod:`railprof_core.wear.calibration`). With steps sized by
     ``max_depth_per_step_mm`` a run at scale k passes through the same profiles as the unscaled run,
     after 1/k times the passes (tests/test_wear_calibration.py)."""
 
@@ -109,7 +110,7 @@ class WearSettings:
     dynamics_zones: int = 5
     wheel_wear_fleet_vehicles: int | None = None
     wheel_material: str = "CL60"
-    wear_scale: float = 1.0
+    wear_scale: float | tuple[float, float] = 1.0
     dynamics: Settings = field(default_factory=Settings)
 
     def __post_init__(self) -> None:
@@ -122,8 +123,15 @@ class WearSettings:
             raise ParameterError("the section spacing d_c must be a whole multiple of the sample spacing d_m")
         if self.wheel_wear_fleet_vehicles is not None and not self.wheel_wear_fleet_vehicles >= 1:
             raise ParameterError("the fleet for wheel wear needs at least one vehicle")
-        if not (math.isfinite(self.wear_scale) and self.wear_scale > 0.0):
-            raise ParameterError(f"the wear scale (calibration factor) must be a positive number, got {self.wear_scale!r}")
+        scales = np.atleast_1d(np.asarray(self.wear_scale, dtype=float))
+        if scales.size not in (1, 2) or not np.all(np.isfinite(scales) & (scales > 0.0)):
+            raise ParameterError("the wear scale (calibration factor) must be a positive number, or two (high, low), "
+                                 f"got {self.wear_scale!r}")
+
+    def rail_wear_scale(self, high: int) -> np.ndarray:
+        """:attr:`wear_scale` per rail index (0 left, 1 right) for the high rail's index ``high``."""
+        k = np.broadcast_to(np.asarray(self.wear_scale, dtype=float), (2,))
+        return np.array([k[0], k[1]]) if high == LEFT else np.array([k[1], k[0]])
 
 
 QUICK = dict(region_length_m=2.0, lead_in_m=20.0, dt_s=2e-4, dynamics_zones=1)
@@ -462,7 +470,7 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
     acc = np.zeros((2, run.sections_route_m.size, n_nodes))
     mat = material(st.material)
     nx, ny = st.fastsim_grid
-    patch_area = 0.0
+    patch_rail = np.zeros(2)  # ∫ patch wear per rail (left, right)
     wheel_on = st.wheel_wear_fleet_vehicles is not None
     if wheel_on:
         wheel_arc = run.wheel_arcs[-1]
@@ -483,7 +491,7 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
         centre = np.array([arcs_now[s][j].s_at_y(y) for s, j, y in zip(s_idx, j_idx, f.y_rail_mm)])
         orient = np.where(s_idx == LEFT, 1.0, -1.0)  # FASTSIM's y is the track's left; the profile's y the field side
         depth = np.ascontiguousarray(pw.depth_mm)
-        patch_area += float(np.sum(depth * (width * w_ch)[:, None]))
+        patch_rail += np.bincount(s_idx, weights=np.sum(depth, axis=1) * width * w_ch, minlength=2)
         _kernels.deposit_strips(j_idx.astype(np.int64), s_idx.astype(np.int64), centre, orient,
                                 np.ascontiguousarray(pw.y_mm), width, depth, w_ch, arcs_now[0][0].step_mm, acc)
         if wheel_on:
@@ -496,8 +504,9 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
                                     np.ascontiguousarray(pw.y_mm), width, wdepth, ww, wheel_arc.step_mm, acc_w)
     if progress:
         progress(0.85)
-    acc *= st.wear_scale
-    patch_area *= st.wear_scale
+    scale = st.rail_wear_scale(high_side(run.section))
+    patch_area = float(np.sum(patch_rail * scale))
+    acc *= scale[:, None, None]
     passes = st.passes_per_step
     if st.max_depth_per_step_mm is not None:  # sized on the depth the update applies: after the moving average
         passes = passes_for_max_depth(np.concatenate([
