@@ -75,7 +75,7 @@ def test_uic60_ban_and_prr_are_the_same_rail():
     y = np.linspace(max(ban.y_mm[0], prr.y_mm[0]), min(ban.y_mm[-1], prr.y_mm[-1]), 1000)
     assert np.max(np.abs(np.interp(y, ban.y_mm, ban.z_mm) - np.interp(y, prr.y_mm, prr.z_mm))) < 1e-4
     assert gauge_point_y(ban.y_mm, ban.z_mm) == pytest.approx(gauge_point_y(prr.y_mm, prr.z_mm), abs=1e-4)
-    assert ban.meta["header"]["XYPoints"] == "495" and ban.meta["switched_off_lines"] == 19
+    assert ban.meta["header"]["XYPoints"] == "495" and ban.meta["points_dropped"]["switched_off"] == 19
     assert prr.meta["inclination_included"] is True  # "already canted" in the comment
 
 
@@ -193,7 +193,7 @@ def test_miniprof_rail_written_by_hand(tmp_path):
     rows.insert(5, '"' + rows[5])
     header = f"Filename=hand.ban\nXYPoints={len(rows)}\nXOffset=1.0\nYOffset=-2.0\nRail=Left\nColumnDef=X,Y\n\n"
     p = read_profile(_write(tmp_path, "hand.ban", header + "\n".join(rows) + "\n"))
-    assert p.side.value == "left" and p.meta["switched_off_lines"] == 1
+    assert p.side.value == "left" and p.meta["points_dropped"]["switched_off"] == 1
     np.testing.assert_allclose(p.y_mm, y, atol=1e-4)
     np.testing.assert_allclose(p.z_mm, z, atol=1e-4)
 

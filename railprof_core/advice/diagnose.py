@@ -25,6 +25,7 @@ from ..errors import ParameterError, ProfileError, RailprofError
 from ..frames import NOMINAL_FLANGE_BACK_MM, Side
 from ..optimise.objective import tread_jumps
 from ..profiles import Profile, ProfileKind, WearMeasures, align_to_nominal, clean_profile, resample_profile, standard_profile, wear_measures
+from ..profiles.alignment import FIELD_SIDE_REGION_MM
 
 CAMPAIGN_GAP_DAYS = 30.0
 """Rail measurements of a section closer in time than this to the latest one belong to the latest
@@ -33,6 +34,9 @@ SMOOTHING_STEP_MM = 0.1
 SMOOTHING_SIGMA_MM = 0.5
 """Arc-length step and Gaussian width (mm) of the smoothing of measured rail profiles."""
 ENVELOPE_STEP_MM = 0.1
+MIN_FIELD_SIDE_MM = 5.0
+"""A rail profile must reach this far (mm) into the field-side alignment region
+(``alignment.FIELD_SIDE_REGION_MM``) to be aligned there; a shorter one is completed from the nominal."""
 """Lateral step (mm) of the design base and of the mean wheel profile."""
 NOMINAL_WHEEL_FOR_RAIL = {"CHN60": "LM", "60E1": "S1002", "60N": "S1002", "54E1": "S1002", "49E1": "S1002"}
 """The new wheel profile a nominal rail is paired with where the wheel measurements do not say
@@ -169,10 +173,30 @@ def smoothed(profile: Profile, sigma_mm: float = SMOOTHING_SIGMA_MM) -> Profile:
     return p.replace(y_mm=y[keep], z_mm=z[keep], meta={**p.meta, "smoothed_sigma_mm": sigma_mm})
 
 
+def _with_nominal_field_side(profile: Profile, nominal: Profile) -> Profile:
+    """A rail measured short of the field side (a MiniProf averaged high rail stops 1.5 mm below the
+    crown there) as placed by its reader (crown at the origin), continued beyond its last point by
+    the nominal's field side moved to meet it; ``meta["field_side_from_nominal_mm"]`` says from where."""
+    end = float(profile.y_mm[-1])
+    tail = nominal.y_mm > end + SMOOTHING_STEP_MM
+    offset = float(profile.z(end) - nominal.z(end))
+    meta = {**profile.meta, "field_side_from_nominal_mm": [end, float(nominal.y_mm[-1])]}
+    return profile.replace(y_mm=np.concatenate((profile.y_mm, nominal.y_mm[tail])),
+                           z_mm=np.concatenate((profile.z_mm, nominal.z_mm[tail] + offset)), meta=meta)
+
+
 def _aligned(m: RailMeasurement, nominal: Profile) -> tuple[Profile, float]:
-    """Cleaned, aligned to the nominal rail and smoothed; with the alignment's RMS residual (mm)."""
+    """Cleaned, aligned to the nominal rail on the field side and smoothed; with the alignment's RMS
+    residual (mm). A profile that does not reach the field-side region is kept where its reader
+    placed it and completed by :func:`_with_nominal_field_side`; its residual is then the RMS
+    distance from the nominal over its last :data:`MIN_FIELD_SIDE_MM` × 2 mm."""
     try:
         cleaned, _ = clean_profile(m.profile)
+        end = float(cleaned.y_mm[-1])
+        if end < FIELD_SIDE_REGION_MM[0] + MIN_FIELD_SIDE_MM:
+            y = cleaned.y_mm[cleaned.y_mm >= end - 2.0 * MIN_FIELD_SIDE_MM]
+            rms = float(np.sqrt(np.mean((cleaned.z(y) - nominal.z(y)) ** 2)))
+            return smoothed(_with_nominal_field_side(cleaned, nominal)), rms
         a = align_to_nominal(cleaned, nominal)
     except RailprofError as exc:
         raise AdviceInputError(f"rail measurement {m.measurement_id!r} ({m.side.value} rail, chainage "

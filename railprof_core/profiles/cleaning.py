@@ -8,7 +8,7 @@ stay listed in the report and in ``Profile.meta["gaps_mm"]``).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from itertools import combinations
 from typing import Literal
 
@@ -37,7 +37,11 @@ class CleaningReport:
     ``unsorted_points`` counts the places where the input y went backwards (then sorted);
     ``duplicates`` the y positions where points closer than the tolerance were merged into their
     mean; ``spikes`` the (y, z) of removed spikes; ``gaps`` the (y_start, y_end) of stretches with
-    no point for longer than ``gap_mm`` (distance along the profile, not bridged).
+    no point for longer than ``gap_mm`` (distance along the profile, not bridged). For a profile
+    read from a file: ``n_file`` point lines in it, ``reader_removed`` how many each reader step
+    left out before cleaning (``n_file - sum(reader_removed) == n_input``; see
+    :mod:`~railprof_core.profiles.readers`) and ``comments`` the (line, text) of comments on data
+    lines.
     """
 
     n_input: int
@@ -50,10 +54,14 @@ class CleaningReport:
     gaps: tuple[tuple[float, float], ...]
     gap_mm: float
     resampled_step_mm: float | None
+    n_file: int | None = None
+    reader_removed: dict = field(default_factory=dict)
+    comments: tuple[tuple[int, str], ...] = ()
 
     def to_dict(self) -> dict:
         """Plain JSON-serialisable form (lists instead of tuples)."""
         d = asdict(self)
+        d["comments"] = [{"line": n, "text": t} for n, t in self.comments]
         d["duplicates"] = list(self.duplicates)
         d["spikes"] = [list(s) for s in self.spikes]
         d["gaps"] = [list(g) for g in self.gaps]
@@ -289,6 +297,9 @@ def clean_profile(
         gaps=gaps,
         gap_mm=gap_mm,
         resampled_step_mm=step_mm,
+        n_file=(meta or {}).get("points_in_file"),
+        reader_removed=dict((meta or {}).get("points_dropped", {})),
+        comments=tuple((int(n), str(t)) for n, t in (meta or {}).get("comments", ())),
     )
     return profile, report
 

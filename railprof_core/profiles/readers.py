@@ -49,7 +49,11 @@ flange towards -y). Only the single-valued part z(y) of a file is kept
 (:func:`~railprof_core.profiles.cleaning.trace_single_valued`: the field face of a wheel rim and
 an undercut gauge face are cut where they turn back); ``meta["from_file"]`` records the transform
 ``y = y_sign * u + y_offset``, ``z = z_sign * v + z_offset`` from file coordinates (u, v) in mm,
-``meta["points_dropped"]`` what was left out. Readers do not remove spikes: use
+``meta["points_dropped"]`` how many of the file's ``meta["points_in_file"]`` point lines each step
+left out (``switched_off`` MiniProf lines, SIMPACK points ``outside_bounds``, ``nonfinite``,
+``not_single_valued``, the wheel's ``flange_back_face``); a MiniProf data line may end in a comment
+(``-52.77 -27.86 1.57 -0.04 " zig-zag pattern``), kept in ``meta["comments"]`` as (line, text).
+:func:`~railprof_core.profiles.cleaning.clean_profile` reports both. Readers do not remove spikes: use
 :func:`~railprof_core.profiles.cleaning.clean_profile`.
 """
 
@@ -110,6 +114,7 @@ class _Raw:
     z_sign: float | None = None
     keep_origin: bool = False
     side: Side | None = None
+    dropped: dict = field(default_factory=dict)  # point lines the parser left out, per reason
     meta: dict = field(default_factory=dict)
 
 
@@ -291,7 +296,7 @@ def _miniprof_block(lines: list[tuple[int, str]], path: Path, label: str, header
     names = [c.strip().upper() for c in coldef.split(",")] if coldef else ["X", "Y"]
     if "X" not in names or "Y" not in names:
         raise ProfileFormatError(f"{path}: ColumnDef={coldef!r} ({label}) has no X and Y columns")
-    rows, switched_off = [], 0
+    rows, switched_off, comments = [], 0, []
     for lineno, line in lines:
         s = line.strip()
         if not s:
@@ -299,6 +304,10 @@ def _miniprof_block(lines: list[tuple[int, str]], path: Path, label: str, header
         if s[0] in _MINIPROF_COMMENT:
             switched_off += 1
             continue
+        cut = re.search(f"[{re.escape(_MINIPROF_COMMENT)}]", s)
+        if cut:  # a trailing comment on a data line: kept in the report, not a value
+            comments.append((lineno, s[cut.start():].lstrip(_MINIPROF_COMMENT).strip()))
+            s = s[:cut.start()].strip()
         rows.append((lineno, line, _numbers(s.split(), path, lineno, line)))
     data = _columns(rows, len(names), f"ColumnDef {','.join(names)}", path)
     declared = header.get("XYPoints")
@@ -327,7 +336,8 @@ def _miniprof_block(lines: list[tuple[int, str]], path: Path, label: str, header
         if word in ("l", "left", "r", "right"):
             side = Side.LEFT if word.startswith("l") else Side.RIGHT
     kept = {k: v for k, v in header.items() if not k.startswith("MPD")}
-    return _Raw(u, v, label, side=side, meta={"header": kept, "columns": names, "switched_off_lines": switched_off})
+    return _Raw(u, v, label, side=side, dropped={"switched_off": switched_off},
+                meta={"header": kept, "columns": names, "comments": comments})
 
 
 def _key_values(lines: list[tuple[int, str]]) -> tuple[dict, list[str]]:
@@ -454,10 +464,12 @@ def _parse_simpack(text: str, path: Path) -> list[_Raw]:
         raise ProfileFormatError(f"{path}: rotate = {keys['rotate']} is not supported; rotate the points before export")
     y = data[:, 0] + number("shift.y", 0.0)
     z = data[:, 1] + number("shift.z", 0.0)
+    outside = 0
     for axis, vals in (("y", y), ("z", z)):
         lo, hi = number(f"bound.{axis}.min", 1.0), number(f"bound.{axis}.max", 0.0)
         if lo < hi:
             if axis == "y":
+                outside = int(np.count_nonzero((y < lo) | (y > hi)))
                 inside = (y >= lo) & (y <= hi)
                 y, z = y[inside], z[inside]
             else:
@@ -473,7 +485,7 @@ def _parse_simpack(text: str, path: Path) -> list[_Raw]:
     meta = {"header": keys, "units_to_mm": scale, "inclination_included": inclined}
     return [
         _Raw(y * scale, z * scale, path.stem, kind=kind, y_sign=y_sign, z_sign=z_sign,
-             keep_origin=kind is ProfileKind.WHEEL, meta=meta)
+             keep_origin=kind is ProfileKind.WHEEL, dropped={"outside_bounds": outside}, meta=meta)
     ]
 
 
@@ -661,6 +673,7 @@ def _to_profile(
             f"{'flange tip' if kind is ProfileKind.WHEEL else 'crown'}; the points are not one cross-section "
             "in measurement order (for unordered points use profiles.clean_profile, which sorts)"
         )
+    traced = idx.size
     if raw.keep_origin:
         y_off = z_off = 0.0
     elif kind is ProfileKind.WHEEL:
@@ -672,9 +685,12 @@ def _to_profile(
         yc, zc = _crown(y[idx], z[idx], int(np.flatnonzero(idx == start)[0]))
         y_off, z_off = -yc, -zc
     meta = dict(raw.meta)
+    dropped = {**raw.dropped, "nonfinite": int(np.count_nonzero(~finite)), "not_single_valued": int(y.size - traced)}
+    if kind is ProfileKind.WHEEL:
+        dropped["flange_back_face"] = int(traced - idx.size)
     meta.update(
-        points_in_file=int(raw.u.size),
-        points_dropped={"nonfinite": int(np.count_nonzero(~finite)), "not_single_valued": int(y.size - idx.size)},
+        points_in_file=int(raw.u.size) + sum(raw.dropped.values()),
+        points_dropped=dropped,
         from_file={"y_sign": y_sign, "z_sign": z_sign, "y_offset_mm": y_off, "z_offset_mm": z_off},
     )
     return Profile(
