@@ -22,8 +22,11 @@ $(STAMP): pyproject.toml
 $(MSGS_STAMP): $(STAMP) $(MSGS_SRC)
 	$(PY) scripts/build_msgs.py
 
+# all tests, then the kernels' once more with every array access checked (own numba cache: the flag
+# is not part of its key)
 test: $(STAMP) $(MSGS_STAMP)
 	RAILPROF_REQUIRE_ROS=1 $(PY) -m pytest -q
+	NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR=$(VENV)/numba-boundscheck $(PY) -m pytest -q tests/test_kernel_bounds.py
 
 demo: $(STAMP) $(MSGS_STAMP)
 	$(VENV)/bin/railprof advise --out out

@@ -31,3 +31,7 @@ class OptimisationError(RailprofError):
 
 class DynamicsError(RailprofError):
     """A vehicle–track simulation cannot be set up or has left its valid range (e.g. derailed)."""
+
+
+class BudgetError(ParameterError):
+    """A job asks for more work or memory than its cap (:mod:`railprof_core.budget`) allows."""

@@ -11,6 +11,8 @@ can be used and tested without a ROS runtime. Contract the nodes rely on:
   content differs: the first, acknowledged version is kept).
 * **resumable** — everything needed after a restart (the ids seen, the latest results per
   section) is read back from the file.
+* **never foreign** — a store carries ``PRAGMA application_id`` :data:`APPLICATION_ID`; any other
+  existing file (another application's database, an empty file, not SQLite) is refused untouched.
 * **versioned** — ``PRAGMA user_version`` is the schema version; :data:`MIGRATIONS` bring an older
   file up to date in one transaction; a file from a newer railprof is refused.
 
@@ -58,6 +60,11 @@ def default_path() -> Path:
         return Path(os.environ["RAILPROF_STORE"]).expanduser()
     base = os.environ.get("XDG_DATA_HOME") or os.path.join(os.path.expanduser("~"), ".local", "share")
     return Path(base) / "railprof" / "campaign.sqlite3"
+
+
+#: ``PRAGMA application_id`` of a campaign store ("RPRF"): railprof writes only into files carrying it,
+#: into new files, and into stores from before it (migration 4 stamps them).
+APPLICATION_ID = 0x52505246
 
 
 # --------------------------------------------------------------------------------------------
@@ -156,12 +163,46 @@ MIGRATIONS: list[tuple[int, str, str]] = [
     (3, "sections: flange-back spacing of the wheelsets (campaign import)", """
     ALTER TABLE sections ADD COLUMN flange_back_mm REAL;
     """),
+    (4, "railprof's application id in the file header", f"""
+    PRAGMA application_id = {APPLICATION_ID};
+    """),
 ]
 SCHEMA_VERSION = MIGRATIONS[-1][0]
 
 
 def schema_version(conn: sqlite3.Connection) -> int:
     return int(conn.execute("PRAGMA user_version").fetchone()[0])
+
+
+def _ownership(conn: sqlite3.Connection) -> str:
+    """'ours' (railprof's application id, or a railprof store from before it), 'empty' (no
+    schema at all) or 'foreign'; reads only."""
+    app = int(conn.execute("PRAGMA application_id").fetchone()[0])
+    tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+    if app == APPLICATION_ID or (app == 0 and schema_version(conn) >= 1 and {"sections", "measurements"} <= tables):
+        return "ours"
+    return "empty" if app == 0 and schema_version(conn) == 0 and not tables else "foreign"
+
+
+def check_ownership(conn: sqlite3.Connection, path: Path, existed: bool) -> None:
+    """Refuse (:class:`StoreError` naming the file) to go on with a file railprof did not create: a
+    store must carry :data:`APPLICATION_ID` or be new. An existing empty file is looked at again
+    under a write lock, so a store another process is creating right now is not mistaken for one."""
+    try:
+        state = _ownership(conn)
+        if state == "empty" and existed:
+            conn.execute("BEGIN IMMEDIATE")
+            try:
+                state = _ownership(conn)
+            finally:
+                conn.execute("ROLLBACK")
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"{path} is not a railprof campaign store ({exc}); give the path of a store "
+                         "railprof wrote, or a new file name") from None
+    if state == "foreign" or (state == "empty" and existed):
+        what = "an empty file" if state == "empty" else "an SQLite database of another application"
+        raise StoreError(f"{path} is {what}, not a railprof campaign store; railprof writes only into stores it "
+                         "created: give the path of one, or a new file name")
 
 
 def migrate(conn: sqlite3.Connection, target: int = SCHEMA_VERSION) -> list[int]:
@@ -343,9 +384,22 @@ class CampaignStore:
         if synchronous.upper() not in ("FULL", "NORMAL", "EXTRA"):
             raise StoreError(f"synchronous must be FULL, NORMAL or EXTRA, not {synchronous!r}")
         self._lock = threading.RLock()
-        self._conn = sqlite3.connect(str(self.path), timeout=timeout_s, isolation_level=None,
-                                     check_same_thread=False)
+        memory = str(self.path) == ":memory:"
+        if not memory and self.path.is_dir():
+            raise StoreError(f"{self.path} is a directory, not a campaign store file")
+        existed = not memory and self.path.exists()
+        try:
+            self._conn = sqlite3.connect(str(self.path), timeout=timeout_s, isolation_level=None,
+                                         check_same_thread=False)
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot open the campaign store {self.path}: {exc}") from None
         self._conn.row_factory = sqlite3.Row
+        if not memory:
+            try:
+                check_ownership(self._conn, self.path, existed)
+            except StoreError:
+                self._conn.close()
+                raise
         mode = self._conn.execute("PRAGMA journal_mode=WAL").fetchone()[0]
         if mode.lower() != "wal" and str(self.path) != ":memory:":
             raise StoreError(f"could not put {self.path} in WAL mode (got {mode!r}); is it on a "
@@ -687,6 +741,6 @@ def open_store(path: str | os.PathLike | None = None, **kw) -> CampaignStore:
 
 
 __all__: Sequence[str] = (
-    "AddOutcome", "CampaignStore", "IrregularityRecord", "MAX_POINTS", "MIGRATIONS", "Measurement",
+    "APPLICATION_ID", "AddOutcome", "CampaignStore", "IrregularityRecord", "MAX_POINTS", "MIGRATIONS", "Measurement",
     "Result", "SCHEMA_VERSION", "StoreError", "default_path", "migrate", "open_store",
 )

@@ -8,6 +8,7 @@ is the right rail.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import ClassVar
@@ -32,6 +33,10 @@ class TrackType(str, Enum):
     EMBEDDED = "embedded"
 
 
+MAX_AXLE_LOAD_KN = 500.0
+"""Bound on the static axle load of any traffic (heavy haul runs 40 t = 392 kN; a metro axle 10–17 t)."""
+
+
 @dataclass(frozen=True)
 class Traffic:
     """One vehicle type running through a section."""
@@ -41,6 +46,16 @@ class Traffic:
     axles_per_vehicle: int = 4
     axle_load_kn: float = 137.3
     speed_kmh: float = 60.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.passes_per_day < math.inf:
+            raise ParameterError(f"traffic {self.vehicle_type!r}: passes per day {self.passes_per_day!r} must be "
+                                 ">= 0 (0: not known)")
+        if not 0.0 < self.axle_load_kn <= MAX_AXLE_LOAD_KN:
+            raise ParameterError(f"traffic {self.vehicle_type!r}: axle load {self.axle_load_kn!r} kN must be in "
+                                 f"(0, {MAX_AXLE_LOAD_KN:g}] kN")
+        if not self.axles_per_vehicle >= 1:
+            raise ParameterError(f"traffic {self.vehicle_type!r}: {self.axles_per_vehicle!r} axles per vehicle; give >= 1")
 
     def mgt_per_pass(self) -> float:
         """Million gross tonnes carried per vehicle pass (axle load / g)."""

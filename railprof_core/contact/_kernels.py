@@ -56,7 +56,7 @@ def side_gaps(a, b, cphi, sphi, yd, y0, dy, zr, gaps):
     y_end = y0 + dy * (zr.size - 1)
     for i in range(a.size):
         y = cphi * a[i] - sphi * b[i] + yd
-        if y < y0 or y > y_end:
+        if not y0 <= y <= y_end:  # also NaN: never an index outside the rail
             gaps[i] = math.nan
             continue
         t = (y - y0) / dy

@@ -80,8 +80,9 @@ NA_COLS = 22
 @njit(cache=True)
 def grid_cell(t, n):
     """Cell (index i, fraction f) of fractional position t on a uniform grid of n nodes, clamped to
-    the first and last cells."""
-    if t <= 0.0:
+    the first and last cells; a NaN t (a diverged state) gives the first cell, never an index
+    outside the grid."""
+    if not t > 0.0:
         return 0, 0.0
     if t >= n - 1:
         return n - 2, 1.0
@@ -108,7 +109,7 @@ def _irregularity(irr, s0, ds, s, out):
     if n < 2:
         return
     t = (s - s0) / ds
-    if t < 0.0 or t > n - 1:
+    if not 0.0 <= t <= n - 1:  # also NaN
         return
     i = min(int(t), n - 2)
     f = t - i
@@ -296,7 +297,7 @@ def knot_cell(knots, s_m):
     """Knot interval (index k, weight f of knot k + 1) of chainage s_m (m) on the increasing knots:
     linear between neighbours, the end knot outside them (f = 0 or 1); one knot: (0, 0)."""
     n = knots.size
-    if n == 1 or s_m <= knots[0]:
+    if n == 1 or not s_m > knots[0]:  # also NaN
         return 0, 0.0
     if s_m >= knots[n - 1]:
         return n - 2, 1.0
@@ -373,7 +374,7 @@ def gather_points(cand, knots, grid, s_m, y_mm, phi, z_rel, s, gather):
     v = y_mm + grid[G_RREF] * math.sin(phi)
     tv = (v - grid[G_V0]) / grid[G_DV]
     tp = (phi - grid[G_P0]) / grid[G_DP]
-    outside = tv < 0.0 or tv > nv - 1 or tp < 0.0 or tp > nphi - 1
+    outside = not (0.0 <= tv <= nv - 1 and 0.0 <= tp <= nphi - 1)
     iv, fv = grid_cell(tv, nv)
     ip, fp = grid_cell(tp, nphi)
     ik, fk = knot_cell(knots, s_m)
@@ -708,7 +709,8 @@ def composite_steps(x, f, t, h, n_steps, tol, max_iter, rec_every, rec_t, rec_x,
     backward Euler formula on t_n, t_{n+½}, t_{n+1}, x_{n+1} = (4x_{n+½} − x_n + h·f_{n+1})/3.
     Each implicit stage is solved by fixed-point iteration (contraction ≈ h·ρ(∂f/∂x)/4, small at
     the seed's 1e-4 s). ``x``, ``f`` (the derivative at x) and the records are updated in place;
-    every ``rec_every`` steps the state and the contact outputs are recorded. Returns (t, records).
+    every ``rec_every`` steps the state and the contact outputs are recorded. Stops after the first
+    step whose state is not finite. Returns (t, records).
     """
     n = x.size
     xh = np.empty(n)
@@ -752,6 +754,8 @@ def composite_steps(x, f, t, h, n_steps, tol, max_iter, rec_every, rec_t, rec_x,
             diag[D_NOT_CONVERGED] += 1
         t += h
         x[:] = x1
+        if not np.all(np.isfinite(x)):  # diverged: the caller raises; no further step on NaN
+            return t, k_rec
         if (step + 1) % rec_every == 0 and k_rec < rec_t.size:
             rhs(t, x, f, bodies, elems, wsets, route, r_s0, r_ds, irr, i_s0, i_ds, cand, knots, grid, consts, work,
                 True, crec, diag)

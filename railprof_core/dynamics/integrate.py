@@ -18,6 +18,7 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..budget import RECORD_VALUES, TIME_STEPS
 from ..contact.hertz import G_STEEL_PA
 from ..errors import DynamicsError
 from . import _kernels as K
@@ -302,9 +303,13 @@ def simulate(
     if x.shape != (2 * model.n_dof,):
         raise DynamicsError(f"initial state has shape {x.shape}, expected ({2 * model.n_dof},)")
     h = settings.dt_s
+    TIME_STEPS.check(travel / speed_m_s / h, f"a {travel:g} m run at {speed_m_s:g} m/s by {h:g} s",
+                     "use a larger time step or a shorter route")
     n_steps = int(math.ceil(travel / speed_m_s / h))
     rec_every = max(1, int(round(settings.record_step_m / (speed_m_s * h))))
     n_rec = n_steps // rec_every + 1
+    RECORD_VALUES.check(n_rec * (x.size + contact_record_buffer(model).size),
+                        f"{n_rec} records every {settings.record_step_m:g} m", "use a larger record step")
     rec_t = np.zeros(n_rec)
     rec_x = np.zeros((n_rec, x.size))
     crec = contact_record_buffer(model)

@@ -191,14 +191,20 @@ class KernelInputs:
     args: tuple
 
 
+MAX_SPEED_M_S = 150.0
+"""Highest speed of a run (540 km/h, the critical-speed search's upper end): the rigid model, its
+contact tables and the route sampling are not meant for more."""
+
+
 def kernel_inputs(model: Model, geometry: RouteGeometry, irregularity_table: np.ndarray, irr_s0_m: float,
                   irr_ds_m: float, speed_m_s: float, s_start_m: float, mu: float, creep_mode: int,
                   fastsim_grid: tuple[int, int], shear_modulus_pa: float,
                   contact_damping_ns_per_m: float = 0.0) -> KernelInputs:
     """Pack the model, route, irregularities and constants for the kernels (vehicle reference at
     chainage ``s_start_m`` at t = 0)."""
-    if not speed_m_s > 0.0:
-        raise DynamicsError(f"speed must be positive (got {speed_m_s!r} m/s)")
+    if not 0.0 < speed_m_s <= MAX_SPEED_M_S:
+        raise DynamicsError(f"speed {speed_m_s:g} m/s ({3.6 * speed_m_s:g} km/h) is outside the model's range "
+                            f"(0, {MAX_SPEED_M_S:g}] m/s, i.e. up to {3.6 * MAX_SPEED_M_S:g} km/h")
     t = as_chainage_table(model.table)
     consts = np.zeros(K.NK)
     consts[K.K_G] = GRAVITY_M_S2

@@ -19,7 +19,7 @@ from ..errors import DynamicsError
 from . import _kernels as K
 from .contact_tables import WheelRailTable
 from .integrate import Settings, _kernel_setup, simulate
-from .model import Model, state_derivative, static_state
+from .model import MAX_SPEED_M_S, Model, state_derivative, static_state
 from .track import tangent_route
 
 OSCILLATORY_RAD_S = 0.5
@@ -89,7 +89,7 @@ def _bisect(is_stable, v_lo: float, v_hi: float, resolution: float) -> float:
     return 0.5 * (v_lo + v_hi)
 
 
-def critical_speed_linear(model: Model, v_lo: float = 5.0, v_hi: float = 150.0, resolution: float = 0.25,
+def critical_speed_linear(model: Model, v_lo: float = 5.0, v_hi: float = MAX_SPEED_M_S, resolution: float = 0.25,
                           tan_gamma: float | None = None) -> float:
     """Critical speed (m/s) of the linearised vehicle with the equivalent conicity (the table's
     EN 15302 value at 3 mm unless given); +inf if stable up to ``v_hi``."""
@@ -123,7 +123,7 @@ def kick_response(model: Model, speed_m_s: float, kick_mm: float = 5.0, duration
     return KickResponse(float(speed_m_s), first, last, bool(last < decay_ratio * max(first, 1e-6)))
 
 
-def critical_speed_nonlinear(model: Model, v_lo: float = 5.0, v_hi: float = 150.0, resolution: float = 1.0,
+def critical_speed_nonlinear(model: Model, v_lo: float = 5.0, v_hi: float = MAX_SPEED_M_S, resolution: float = 1.0,
                              kick_mm: float = 5.0, duration_s: float = 4.0,
                              settings: Settings = Settings(tol=1e-3, record_step_m=0.05)) -> float:
     """Critical speed (m/s) by bisection on the nonlinear kick response; +inf if stable up to ``v_hi``."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from ..campaign.model import MAX_AXLE_LOAD_KN
 from ..errors import ParameterError
 
 
@@ -122,6 +123,9 @@ class Vehicle:
         """The vehicle at a static axle load (N, level track, g = :data:`GRAVITY_M_S2`): the payload
         changes, as from AW0 to AW3 — the car body's mass and, in proportion, its inertias; bogies
         and wheelsets are kept."""
+        if not axle_load_n <= 1e3 * MAX_AXLE_LOAD_KN:
+            raise ParameterError(f"axle load {axle_load_n / 1e3:g} kN is above {MAX_AXLE_LOAD_KN:g} kN; "
+                                 "give the traffic's static axle load in kN")
         m_car = 4.0 * axle_load_n / GRAVITY_M_S2 - 2.0 * self.bogie.mass_kg - 4.0 * self.wheelset.mass_kg
         if not (math.isfinite(m_car) and m_car > 0.0):
             raise ParameterError(f"axle load {axle_load_n / 1e3:g} kN is below the unsprung and bogie share of "

@@ -85,13 +85,19 @@ def save(directory: str | Path, digest: str, run) -> Path:
     return d
 
 
+def holds_state(directory: str | Path) -> bool:
+    """Whether ``directory`` holds a saved state (both files)."""
+    d = Path(directory)
+    return (d / STATE_JSON).is_file() and (d / STATE_NPZ).is_file()
+
+
 def restore(directory: str | Path, digest: str, run) -> bool:
     """Load a saved state into ``run``; False when the directory holds none. Raises
     :class:`ParameterError` when it holds another run's state (different inputs)."""
     from .prediction import ContactState, WearStep
 
     d = Path(directory)
-    if not (d / STATE_JSON).is_file() or not (d / STATE_NPZ).is_file():
+    if not holds_state(d):
         return False
     meta = json.loads((d / STATE_JSON).read_text())
     if meta["input_hash"] != digest:

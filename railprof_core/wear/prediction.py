@@ -123,6 +123,13 @@ class WearSettings:
             raise ParameterError("the section spacing d_c must be a whole multiple of the sample spacing d_m")
         if self.wheel_wear_fleet_vehicles is not None and not self.wheel_wear_fleet_vehicles >= 1:
             raise ParameterError("the fleet for wheel wear needs at least one vehicle")
+        from ..budget import PASSES
+
+        PASSES.check(self.passes_per_step, "passes per step", "use fewer passes per step")
+        if not self.dynamics_zones >= 1:
+            raise ParameterError(f"dynamics zones {self.dynamics_zones!r}: give at least 1")
+        if not 0.0 < self.mu <= 1.0:
+            raise ParameterError(f"friction coefficient {self.mu!r} must be in (0, 1]")
         scales = np.atleast_1d(np.asarray(self.wear_scale, dtype=float))
         if scales.size not in (1, 2) or not np.all(np.isfinite(scales) & (scales > 0.0)):
             raise ParameterError("the wear scale (calibration factor) must be a positive number, or two (high, low), "

@@ -9,10 +9,13 @@ from typing import Callable
 
 import numpy as np
 
+from ..budget import PASSES, WEAR_STEPS
 from ..campaign.model import Section, Traffic
+from ..errors import ParameterError
 from ..dynamics.vehicle import GRAVITY_M_S2, vehicle_preset
 from ..profiles import ProfileKind
 from ..profiles.resolve import load_profile
+from . import checkpoint
 from .interval import MaintenanceLimits, maintenance_interval
 from .prediction import WearPrediction, WearSettings, predict_rail_wear
 from .wearmap import wear_map
@@ -71,6 +74,13 @@ def wear_job(vehicle: str, wheel: str, rail: str, radius_m: float, cant_mm: floa
     ``save``/``resume`` directory with the checkpoint, wear.json, worn_high/low.csv and the 3-D map
     wear_map.npz (depth_mm: steps + 1 × rails [left, right] × sections × y_mm); ``plot`` PNG).
     ``limits``: those of the interval."""
+    if resume is not None and not checkpoint.holds_state(resume):
+        raise ParameterError(f"--resume {resume}: no checkpoint there ({checkpoint.STATE_JSON}, {checkpoint.STATE_NPZ}); "
+                             "give the --save directory of an earlier run, or start one with --save")
+    if not steps >= 1:
+        raise ParameterError(f"{steps!r} update steps: give at least 1")
+    WEAR_STEPS.check(steps, "the wear run", "use fewer steps")
+    PASSES.check(steps * passes_per_step, f"{steps} steps of {passes_per_step:g} passes", "use fewer passes or steps")
     t0 = time.perf_counter()
     section = curve_section(radius_m, cant_mm, curve_length_m, transition_length_m, speed_kmh, vehicle,
                             passes_per_day, axle_load_kn)

@@ -34,6 +34,10 @@ DEFAULT_AREA_TOL = 0.01
 DEFAULT_SHAPE_TOL = 0.05
 """Largest displacement of a node by the smoothing spline, as a fraction of the step's largest depth."""
 
+MAX_STEP_DEPTH_MM = 20.0
+"""Deepest wear one update step may remove (mm): 60E1's renewal limit (total wear 20 mm). The update
+is a small-step scheme; a deeper step means too many passes per step for this traffic."""
+
 
 @dataclass(frozen=True)
 class ArcProfile:
@@ -262,6 +266,9 @@ def update_profile(
     result is resampled in arc length.
     """
     d = np.maximum(moving_average(np.asarray(depth_mm, dtype=float), arc.step_mm, average_width_mm), 0.0)
+    if not np.all(d <= MAX_STEP_DEPTH_MM):  # also NaN
+        raise ParameterError(f"one wear step would remove {float(np.nanmax(d)):.4g} mm, more than "
+                             f"{MAX_STEP_DEPTH_MM:g} mm (the renewal limit): use fewer passes per step")
     y1, z1 = conserving_envelope(arc, *remove_along_normal(arc, d))
     area0 = arc.metal_sign * area_between_mm2(arc.y_mm, arc.z_mm, y1, z1)
     peak = float(d.max()) if d.size else 0.0

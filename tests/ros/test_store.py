@@ -14,7 +14,7 @@ import pytest
 
 from railprof_core.campaign import Irregularity, Section, TrackType, Traffic
 from railprof_core.errors import ParameterError
-from railprof_ros.store import (MIGRATIONS, SCHEMA_VERSION, CampaignStore, IrregularityRecord,
+from railprof_ros.store import (APPLICATION_ID, MIGRATIONS, SCHEMA_VERSION, CampaignStore, IrregularityRecord,
                                 Measurement, Result, StoreError, default_path, migrate)
 
 
@@ -158,10 +158,51 @@ def test_migration_from_version_1_keeps_data(tmp_path):
 def test_newer_schema_is_refused(tmp_path):
     path = tmp_path / "future.sqlite3"
     con = sqlite3.connect(path)
+    con.execute(f"PRAGMA application_id = {APPLICATION_ID}")
     con.execute(f"PRAGMA user_version = {SCHEMA_VERSION + 1}")
     con.close()
     with pytest.raises(StoreError, match="newer than this railprof"):
         CampaignStore(path)
+
+
+def _foreign_sqlite(path):
+    con = sqlite3.connect(path)
+    con.execute("CREATE TABLE notes (body TEXT)")
+    con.execute("INSERT INTO notes VALUES ('keep me')")
+    con.commit()
+    con.close()
+
+
+@pytest.mark.parametrize("make, what", [
+    (_foreign_sqlite, "another application"),
+    (lambda p: p.write_bytes(b""), "an empty file"),
+    (lambda p: p.write_text("not a database at all\n" * 20), "not a railprof campaign store"),
+])
+def test_foreign_files_are_refused_untouched(tmp_path, make, what):
+    """Issue 16 §4: a file railprof did not create is neither migrated nor switched to WAL."""
+    path = tmp_path / "foreign.sqlite3"
+    make(path)
+    before = path.read_bytes()
+    with pytest.raises(StoreError, match=what) as err:
+        CampaignStore(path)
+    assert str(path) in str(err.value)
+    assert path.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["foreign.sqlite3"]
+
+
+def test_new_store_carries_the_application_id_and_reopens(tmp_path):
+    path = tmp_path / "new" / "c.sqlite3"
+    with CampaignStore(path) as s:
+        s.put_section(_section())
+    con = sqlite3.connect(path)
+    assert con.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
+    con.close()
+    with CampaignStore(path) as s:
+        assert s.migrated == [] and s.section("C-017") is not None
+
+
+def test_directory_is_refused(tmp_path):
+    with pytest.raises(StoreError, match="is a directory"):
+        CampaignStore(tmp_path)
 
 
 def test_concurrent_writers_threads_and_processes(tmp_path):
