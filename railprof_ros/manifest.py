@@ -39,6 +39,7 @@ from railprof_core.dynamics.track import read_irregularity_csv
 from railprof_core.errors import RailprofError
 from railprof_core.frames import Side, parse_inclination
 from railprof_core.profiles import ProfileKind, clean_profile, read_profile, standard_profile
+from railprof_core.profiles.readers import PROFILE_FRAME_MARK
 from railprof_ros import store as st
 from railprof_ros.convert import campaign_label
 
@@ -280,8 +281,10 @@ def _file_name(measurement_id: str) -> str:
     return f"{safe}-{hashlib.sha256(measurement_id.encode()).hexdigest()[:6]}.csv"
 
 
-def _write_csv(path: Path, header: tuple[str, ...], rows: list[list]) -> None:
+def _write_csv(path: Path, header: tuple[str, ...], rows: list[list], comment: str = "") -> None:
     with path.open("w", newline="", encoding="utf-8") as fh:
+        if comment:
+            fh.write(f"# {comment}\n")
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(header)
         w.writerows(rows)
@@ -295,7 +298,8 @@ def export_campaign(store: st.CampaignStore, out: str | Path) -> dict:
     """Write the store as the import layout into ``out``: ``manifest.csv`` (with ``measurement_id``,
     so importing it into the same store stores nothing twice), ``sections.csv``,
     ``irregularities.csv`` (when there are any) and the points as received under ``profiles/`` and
-    ``irregularities/`` (two-column CSV, ``y_mm,z_mm`` in the profile frame). Returns the counts."""
+    ``irregularities/`` (two-column CSV, ``y_mm,z_mm``, marked as in the profile frame so that the
+    readers take them as they are). Returns the counts."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ManifestError(f"{out} is a file; give a directory to export into")
@@ -314,7 +318,8 @@ def export_campaign(store: st.CampaignStore, out: str | Path) -> dict:
     mrows = []
     for m in store.measurements():
         name = f"profiles/{_file_name(m.measurement_id)}"
-        _write_csv(out / name, ("y_mm", "z_mm"), [[repr(float(a)), repr(float(b))] for a, b in zip(m.y_mm, m.z_mm)])
+        _write_csv(out / name, ("y_mm", "z_mm"), [[repr(float(a)), repr(float(b))] for a, b in zip(m.y_mm, m.z_mm)],
+                   f"{m.measurement_id}: {PROFILE_FRAME_MARK} (y to the field side, z down, mm), points as stored")
         rail = m.kind == "rail_profile"
         mrows.append(["rail" if rail else "wheel", name, m.section_id or "", m.side or "",
                       _fmt(m.chainage_m) if rail else "", _iso(m.stamp_ns * 1e-9),

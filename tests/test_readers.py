@@ -9,7 +9,7 @@ import pytest
 
 from railprof_core.errors import ParameterError, ProfileFormatError
 from railprof_core.frames import gauge_point_y
-from railprof_core.profiles import ProfileKind, detect_format, read_profile, read_profiles, standard_profile
+from railprof_core.profiles import ProfileKind, clean_profile, detect_format, read_profile, read_profiles, standard_profile
 
 REF = Path(__file__).parent / "data" / "reference"
 PROFILE_FILES = sorted(p for d in ("miniprof", "manchester") for p in (REF / d).iterdir() if p.suffix != ".md")
@@ -290,3 +290,43 @@ def test_unordered_points_are_refused(tmp_path):
     path = _write(tmp_path, "shuffled.csv", "\n".join(f"{a:.5f},{b:.5f}" for a, b in zip(y[order], z[order])))
     with pytest.raises(ProfileFormatError, match="not one cross-section in measurement order"):
         read_profile(path)
+
+
+def test_trailing_comment_on_a_miniprof_data_line_is_read_and_reported(tmp_path):
+    """Issue 14 §3: ``-52.7700 -27.8600 1.5735 -0.036  " zig-zag pattern`` was "'\"' is not a number"."""
+    lines = (REF / "miniprof" / "avg_HR.BAN").read_text(encoding="cp1252").splitlines()
+    k = next(i for i, line in enumerate(lines) if line.startswith("-11.2200"))
+    lines[k] += '  " zig-zag pattern'
+    path = tmp_path / "commented.ban"
+    path.write_text("\n".join(lines) + "\n", encoding="cp1252")
+    commented, plain = read_profile(path), read_profile(REF / "miniprof" / "avg_HR.BAN")
+    np.testing.assert_array_equal(commented.y_mm, plain.y_mm)
+    assert commented.meta["comments"] == [(k + 1, "zig-zag pattern")]
+    _, report = clean_profile(commented)
+    assert report.comments == ((k + 1, "zig-zag pattern"),)
+    assert report.to_dict()["comments"] == [{"line": k + 1, "text": "zig-zag pattern"}]
+
+
+@pytest.mark.parametrize("name, n_file, removed", [
+    # the measured wheel's 645 point lines: its rim's field face turns back (not a function z(y))
+    # and the vertical flange-back face lies behind the flange back
+    ("Car7216_0001r.whl", 645, {"switched_off": 0, "nonfinite": 0, "not_single_valued": 109, "flange_back_face": 11}),
+    ("Car7358_0001r.whl", 656, {"switched_off": 0, "nonfinite": 0, "not_single_valued": 168, "flange_back_face": 6}),
+    ("avg_HR.BAN", 147, {"switched_off": 0, "nonfinite": 0, "not_single_valued": 1}),
+])
+def test_cleaning_report_counts_what_each_reader_step_removed(name, n_file, removed):
+    """Issue 14 §3: the report said n_input 547 for a file of 645 points, without saying where the rest went."""
+    profile = read_profile(REF / "miniprof" / name)
+    _, report = clean_profile(profile)
+    assert report.n_file == n_file and report.reader_removed == removed
+    assert report.n_file - sum(report.reader_removed.values()) == report.n_input == profile.n_points
+
+
+def test_simpack_points_outside_bound_y_are_counted(tmp_path):
+    text = (REF / "manchester" / "MBench_S1002_v3.prw").read_text()
+    path = tmp_path / "bounded.prw"
+    text = text.replace("bound.y.min    = +1.000000000000000e+00", "bound.y.min = -50.0")
+    path.write_text(text.replace("bound.y.max    = +0.000000000000000e+00", "bound.y.max = 50.0"))
+    p = read_profile(path)
+    assert p.meta["points_dropped"]["outside_bounds"] > 0
+    assert p.meta["points_in_file"] - sum(p.meta["points_dropped"].values()) == p.n_points

@@ -28,7 +28,8 @@ in ``tests/data/reference`` (and CONTACT's reader for the keys):
   optional header line, whose column names may state the unit (``y_mm``, ``y [m]``, ``z (in)``:
   then the data are scaled to mm). Defaults: lateral coordinate already towards the field for a
   rail (``y_to_field=True``), z direction detected (the EN 15302 files ``RUIC519*``/``SUIC519A``
-  have z up).
+  have z up); a ``# railprof profile frame`` comment (:data:`PROFILE_FRAME_MARK`) says the points
+  are in railprof's frame, origin included, and are taken as they are.
 
 Origins. **Rails**: the crown, the highest point of the head, taken as the vertex of the parabola
 fitted (to its spline on a 0.1 mm grid) within :data:`CROWN_HALF_WIDTH_MM` of the highest measured
@@ -87,6 +88,9 @@ BACK_FACE_BAND_MM = 0.3
 BACK_FACE_MIN_HEIGHT_MM = 5.0
 """A measured flange back face: points within BACK_FACE_BAND_MM (mm) of the innermost one that
 span more than BACK_FACE_MIN_HEIGHT_MM (mm) in z."""
+PROFILE_FRAME_MARK = "railprof profile frame"
+"""A two-column file with a ``#`` comment containing this text (as ``railprof campaign export``
+writes) holds points in the profile frame already: read as they are, origin included."""
 _MINIPROF_COMMENT = "!\"%#"
 _EXTENSIONS = {
     ".whl": "miniprof-wheel",
@@ -526,7 +530,10 @@ def _parse_columns(text: str, path: Path) -> list[_Raw]:
         units = [_unit_of(n) for n in names]
         scale = [u if u is not None else 1.0 for u in units]
         meta = {"columns": names, "units_to_mm": scale}
-    return [_Raw(data[:, 0] * scale[0], data[:, 1] * scale[1], path.stem, meta=meta)]
+    raw = _Raw(data[:, 0] * scale[0], data[:, 1] * scale[1], path.stem, meta=meta)
+    if re.search(rf"^\s*#.*{PROFILE_FRAME_MARK}", text, re.M | re.I):
+        raw.y_sign, raw.z_sign, raw.keep_origin = 1.0, 1.0, True
+    return [raw]
 
 
 _PARSERS = {

@@ -1,0 +1,146 @@
+"""`railprof campaign import|export` (issue 14 §1): a campaign of real MiniProf files into the store,
+advised from there; re-imports store nothing twice; bad rows are named and store nothing."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from railprof_ros.cli import main
+from railprof_ros.manifest import ManifestError, export_campaign, import_campaign
+from railprof_ros.store import open_store
+
+DATA = Path(__file__).parent / "data"
+CAMPAIGN = DATA / "campaign_miniprof"
+MINIPROF = DATA / "reference" / "miniprof"
+HEADER = "kind,file,section_id,side,chainage_m,measured_at,vehicle,wheelset,diameter_mm,nominal\n"
+
+
+@pytest.fixture
+def campaign_dir(tmp_path) -> Path:
+    """The bundled manifest next to copies of the real files (so rows can be edited)."""
+    d = tmp_path / "campaign"
+    shutil.copytree(CAMPAIGN, d)
+    shutil.copytree(MINIPROF, tmp_path / "reference" / "miniprof")
+    return d
+
+
+def test_real_miniprof_campaign_imports_once_and_advises(tmp_path, capsys):
+    store_path = tmp_path / "campaign.sqlite3"
+    assert main(["campaign", "import", str(CAMPAIGN / "manifest.csv"), "--store", str(store_path), "--json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["sections"] == ["EU-R650"] and len(first["stored"]) == 4 and not first["duplicates"]
+    assert main(["campaign", "import", str(CAMPAIGN / "manifest.csv"), "--store", str(store_path), "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["stored"] == [] and sorted(again["duplicates"]) == sorted(first["stored"]) and not again["conflicts"]
+    with open_store(store_path) as s:
+        assert s.count() == 4 and s.count("sections") == 1
+        section = s.section("EU-R650")
+        assert section.flange_back_mm == 1360.0 and section.rail_inclination == 1 / 40 and section.gauge_mm == 1435.0
+        wheel = next(m for m in s.measurements(kind="wheel_profile") if m.vehicle == "7216")
+        report = wheel.cleaning_report
+        assert report["n_file"] == 645 and report["n_input"] == 525
+        assert report["reader_removed"]["flange_back_face"] == 11
+        assert wheel.meta["source"] == {"file": "../reference/miniprof/Car7216_0001r.whl", "format": "miniprof-wheel"}
+        high, low = (s.measurements(kind="rail_profile", side=side)[0] for side in ("right", "left"))
+        assert high.role == "high" and low.role == "low" and low.meta["source"]["format"] == "standard"
+
+    out = tmp_path / "advice"
+    assert main(["advise", str(store_path), "--quick", "--no-progress", "--out", str(out)]) == 0
+    capsys.readouterr()
+    entry = json.loads((out / "advice.json").read_text())["sections"][0]
+    assert entry["section_id"] == "EU-R650" and entry["status"] == "advised"
+    assert entry["rationale"] and entry["reasons"]
+    assert entry["high"]["measurements"][0]["measurement_id"] == high.measurement_id
+
+
+def _import_error(manifest: Path, store_path: Path) -> str:
+    with open_store(store_path) as s, pytest.raises(ManifestError) as err:
+        import_campaign(manifest, s)
+    return str(err.value)
+
+
+@pytest.mark.parametrize("row, problem", [
+    ("rail,missing.ban,EU-R650,right,100,2022-09-18T16:38:00Z,,,,60E1", "file 'missing.ban' not found"),
+    ("rail,metres.csv,EU-R650,right,100,2022-09-18T16:38:00Z,,,,60E1", "metres? multiply by 1000"),
+    ("rail,../reference/miniprof/avg_HR.BAN,NOPE,right,100,2022-09-18T16:38:00Z,,,,60E1", "unknown section 'NOPE'"),
+    ("rail,../reference/miniprof/avg_HR.BAN,EU-R650,up,100,2022-09-18T16:38:00Z,,,,60E1", "side 'up' is not left or right"),
+    ("rail,../reference/miniprof/avg_HR.BAN,EU-R650,right,100,18/09/2022,,,,60E1", "is not ISO 8601"),
+    ("wheel,../reference/miniprof/Car7216_0001r.whl,,right,,2022-09-20T08:00:00Z,7216,2,,S1002", "diameter_mm is empty"),
+    ("wheel,../reference/miniprof/avg_HR.BAN,,right,,2022-09-20T08:00:00Z,7216,2,920,S1002", "not a wheel profile"),
+])
+def test_a_bad_row_is_named_and_nothing_is_stored(campaign_dir, tmp_path, row, problem):
+    store_path = tmp_path / "s.sqlite3"
+    with open_store(store_path) as s:
+        import_campaign(campaign_dir / "manifest.csv", s)
+    before = {m.measurement_id for m in open_store(store_path).measurements()}
+    (campaign_dir / "metres.csv").write_text("y,z\n" + "".join(f"{y / 1000:.5f},{(y / 1000) ** 2:.6f}\n"
+                                                            for y in np.linspace(-30, 30, 61)))
+    bad = campaign_dir / "bad.csv"
+    good_rows = (campaign_dir / "manifest.csv").read_text().splitlines()[1:]
+    bad.write_text(HEADER + "\n".join(good_rows[:1] + [row]) + "\n")
+    msg = _import_error(bad, store_path)
+    assert f"{bad}, line 3: " in msg and problem in msg and "nothing imported" in msg
+    with open_store(store_path) as s:
+        assert {m.measurement_id for m in s.measurements()} == before
+
+
+def test_bad_headers_and_sections_are_named(campaign_dir, tmp_path):
+    store_path = tmp_path / "s.sqlite3"
+    manifest = campaign_dir / "manifest.csv"
+    text = manifest.read_text()
+    manifest.write_text(text.replace("nominal\n", "nominal,operator\n", 1))
+    assert "line 1: unknown column(s) 'operator'" in _import_error(manifest, store_path)
+    manifest.write_text(text.replace(",nominal\n", "\n", 1))
+    assert "missing column(s) nominal" in _import_error(manifest, store_path)
+    manifest.write_text(text)
+    sections = campaign_dir / "sections.csv"
+    sections.write_text(sections.read_text().replace(",650,", ",20,"))
+    msg = _import_error(manifest, store_path)
+    assert f"{sections}, line 2: " in msg and "radius 20 m is below 50 m" in msg
+    assert "unknown section 'EU-R650'" in msg  # the rows of the refused section are named too
+    with open_store(store_path) as s:
+        assert s.count() == 0 and s.count("sections") == 0
+
+
+def test_cli_error_is_one_line(tmp_path, capsys):
+    assert main(["campaign", "import", str(tmp_path / "none.csv"), "--store", str(tmp_path / "s.sqlite3")]) == 2
+    assert capsys.readouterr().err.startswith("railprof: error: ")
+
+
+def test_export_writes_the_layout_back(campaign_dir, tmp_path):
+    store_path, out = tmp_path / "a.sqlite3", tmp_path / "export"
+    irr = campaign_dir / "irregularities.csv"
+    s_m = np.arange(0.0, 50.0, 0.25)
+    lines = ["s_m,lateral_left_mm,lateral_right_mm,vertical_left_mm,vertical_right_mm"]
+    lines += [f"{s:g},{np.sin(s):.4f},{np.sin(s) + 0.1:.4f},{np.cos(s):.4f},{0.5 * np.cos(s):.4f}" for s in s_m]
+    (irr.parent / "trc.csv").write_text("\n".join(lines) + "\n")
+    irr.write_text("section_id,file,measured_at\nEU-R650,trc.csv,2022-09-18T16:00:00+02:00\n")
+    with open_store(store_path) as s:
+        summary = import_campaign(irr.parent / "manifest.csv", s)
+        assert len(summary.stored) == 5
+        counts = export_campaign(s, out)
+    assert counts == {"sections": 1, "measurements": 4, "irregularities": 1}
+    assert (out / "manifest.csv").read_text().splitlines()[0].endswith(",nominal,measurement_id")
+    # into the same store: every id is already there
+    with open_store(store_path) as s:
+        again = import_campaign(out / "manifest.csv", s)
+        assert again.stored == () and len(again.duplicates) == 5 and s.count() == 4
+    # into a new store: the same records
+    with open_store(store_path) as a, open_store(tmp_path / "b.sqlite3") as b:
+        import_campaign(out / "manifest.csv", b)
+        assert a.sections() == b.sections()
+        for m in a.measurements():
+            n = b.measurement(m.measurement_id)
+            assert (n.kind, n.side, n.section_id, n.chainage_m, n.vehicle, n.wheelset, n.diameter_mm,
+                    n.stamp_ns, n.nominal_profile) == (m.kind, m.side, m.section_id, m.chainage_m, m.vehicle,
+                                                       m.wheelset, m.diameter_mm, m.stamp_ns, m.nominal_profile)
+            assert n.y_mm.size == m.y_mm.size
+            np.testing.assert_allclose(n.z_mm, m.z_mm, atol=1e-6)
+        (g,) = b.irregularities("EU-R650")
+        assert g.stamp_ns == int(1663509600e9)
+        np.testing.assert_allclose(g.irregularity.gauge_deviation_mm, -0.1, atol=1e-9)
