@@ -144,3 +144,18 @@ def test_export_writes_the_layout_back(campaign_dir, tmp_path):
         (g,) = b.irregularities("EU-R650")
         assert g.stamp_ns == int(1663509600e9)
         np.testing.assert_allclose(g.irregularity.gauge_deviation_mm, -0.1, atol=1e-9)
+
+
+@pytest.mark.parametrize("csv_name, schema", [("manifest.csv", "campaign_manifest"), ("sections.csv", "campaign_sections")])
+def test_bundled_files_follow_the_documented_schemas(csv_name, schema):
+    import csv
+
+    jsonschema = pytest.importorskip("jsonschema")
+    doc = json.loads((Path(__file__).parents[1] / "docs" / f"{schema}.schema.json").read_text())
+    validator = jsonschema.Draft202012Validator(doc)
+    rows = list(csv.DictReader((CAMPAIGN / csv_name).read_text().splitlines()))
+    assert rows
+    for row in rows:
+        validator.validate(row)
+    with pytest.raises(jsonschema.ValidationError):
+        validator.validate({**rows[0], "unknown": "x"})
