@@ -7,6 +7,9 @@ first limit is reached, interpolated linearly between the two states that bracke
 rate per pass of the simulated steps and flagged ``extrapolated``; contact-quality limits (conicity,
 Δr, contact jump) are not extrapolated (their evolution is not linear), they count only when reached.
 
+:func:`run_to_limit` runs the wear loop until the first limit is crossed (or a horizon, default
+10 years of traffic): its interval lies within the simulated states, none is extrapolated.
+
 Default limits (:class:`MaintenanceLimits`). Published limits are renewal or safety levels of
 particular networks; a re-grinding trigger sits below them and is the operator's choice, so every
 default is meant to be replaced by the operator's own. Where a value has a source it is named;
@@ -50,14 +53,24 @@ default is meant to be replaced by the operator's own. Where a value has a sourc
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
+from typing import Callable
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..campaign.model import Section
+from ..errors import BudgetError, ParameterError
 from ..profiles import Profile
 
 LIMIT_NAMES = ("side_wear", "vertical_wear", "total_wear", "conicity", "rrd_deviation", "contact_jump")
+HORIZON_YEARS = 10.0
+"""Default horizon of :func:`run_to_limit` (years of the section's traffic, issue 13 §3)."""
+DAYS_PER_YEAR = 365.25
+MAX_STEPS = 300
+"""Default step budget of :func:`run_to_limit`: at 0.05 mm per step (the advisor's smaller depth)
+300 steps remove 15 mm at the deepest point, near the 20 mm renewal limit of total wear, so a run
+that needs more has steps too small for its horizon."""
 MIN_GROWTH = 1e-3
 """Smallest growth over the simulated steps (mm) extrapolated: 1 µm, ten times the drift of an
 unworn point through an update's resampling (< 0.1 µm, tests/test_wear_update.py) and below any
@@ -109,10 +122,23 @@ class LimitCrossing:
 
 
 @dataclass(frozen=True)
+class ExtraLimit:
+    """A limit the caller evaluates on a state (e.g. the advisor's tread contact jump): ``value``
+    (prediction, state index) → the governing value of that state (NaN where it cannot be
+    evaluated: the state is left out), reached when it is at or above ``limit``."""
+
+    name: str
+    limit: float
+    value: Callable[[object, int], float]
+
+
+@dataclass(frozen=True)
 class MaintenanceInterval:
     """Passes, MGT and days until the first limit (``limit``: its name; None when no limit is reached
     even by extrapolation); ``extrapolated`` flags an interval beyond the simulated steps;
-    ``simulated_passes`` how far the prediction went; ``crossings`` every limit's result."""
+    ``simulated_passes`` how far the prediction went; ``crossings`` every limit's result.
+    ``beyond_horizon_passes``: the horizon of :func:`run_to_limit` when no limit is reached within
+    it (passes, MGT, days and limit are then None), else None."""
 
     passes: float | None
     mgt: float | None
@@ -121,6 +147,7 @@ class MaintenanceInterval:
     extrapolated: bool
     simulated_passes: float
     crossings: tuple[LimitCrossing, ...]
+    beyond_horizon_passes: float | None = None
 
     def to_dict(self) -> dict:
         out = asdict(self)
@@ -169,6 +196,86 @@ def extrapolate_linear(passes: np.ndarray, values: np.ndarray, limit: float) -> 
     return float(passes[-1] + (limit - values[-1]) / rate)
 
 
+def _state_values(prediction, p: int, limits: MaintenanceLimits, reference, target) -> dict[str, float]:
+    """The governing value of every built-in limit (:data:`LIMIT_NAMES`) in state ``p``: the worst
+    wear section's side, vertical and total wear, the conicity, Δr deviation and tread jump of the
+    contact state."""
+    m = prediction.wear_measures(p, reference)
+    c = prediction.contact[p]
+    return {
+        "side_wear": float(np.max(m["side_wear_mm"])),
+        "vertical_wear": float(np.max(m["vertical_wear_mm"])),
+        "total_wear": float(np.max(total_wear_mm(m["vertical_wear_mm"], m["side_wear_mm"]))),  # per section, then the worst
+        "conicity": float(c.equivalent_conicity),
+        "rrd_deviation": _rrd_deviation(c, np.asarray(target[0]), np.asarray(target[1]), limits.rrd_range_mm),
+        "contact_jump": c.rail_jump_mm(limits.contact_jump_range_mm),
+    }
+
+
+def _checks(limits: MaintenanceLimits, extra_limits: tuple[ExtraLimit, ...]) -> list[tuple]:
+    """Per limit: (name, shown limit, threshold or None when switched off, exceedance of the values,
+    extrapolated or not); an extra limit replaces the built-in one of its name."""
+    lo, hi = limits.conicity_band
+
+    def outside(v: np.ndarray) -> np.ndarray:  # > 0 outside the band; NaN (table too short) never counts
+        return np.where(np.isfinite(v), np.maximum(lo - v, v - hi), -np.inf)
+
+    def same(v: np.ndarray) -> np.ndarray:
+        return v
+
+    built_in = (
+        ("side_wear", limits.side_wear_mm, same, True),
+        ("vertical_wear", limits.vertical_wear_mm, same, True),
+        ("total_wear", limits.total_wear_mm, same, True),
+        ("conicity", list(limits.conicity_band), outside, False),
+        ("rrd_deviation", limits.rrd_tolerance_mm, same, False),
+        ("contact_jump", limits.contact_jump_mm, same, False),
+    )
+    extra = {e.name for e in extra_limits}
+    checks = [(name, None if limit is None else (limit if name == "conicity" else float(limit)),
+               None if limit is None else (1e-12 if name == "conicity" else float(limit)), exceed, extrapolate)
+              for name, limit, exceed, extrapolate in built_in if name not in extra]
+    return checks + [(e.name, float(e.limit), float(e.limit), same, False) for e in extra_limits]
+
+
+def _crossings(passes: np.ndarray, values: dict[str, np.ndarray], checks: list[tuple], extrapolate: bool) -> tuple:
+    """Every limit's :class:`LimitCrossing` from the values of the states; a state whose value is
+    NaN (not evaluated) is left out."""
+    out = []
+    for name, shown, threshold, exceed, linear in checks:
+        v = np.asarray(values[name], dtype=float)
+        if threshold is None:  # switched off
+            out.append(LimitCrossing(name, None, None, False, tuple(float(x) for x in v)))
+            continue
+        x = exceed(v)
+        ok = ~np.isnan(x)
+        reached = first_crossing(passes[ok], x[ok], threshold) if ok.any() else None
+        extra = None if reached is not None or not (extrapolate and linear) else extrapolate_linear(passes, v, threshold)
+        out.append(LimitCrossing(name, shown, reached if reached is not None else extra,
+                                 reached is None and extra is not None, tuple(float(x) for x in v)))
+    return tuple(out)
+
+
+def _interval(prediction, crossings: tuple, horizon_passes: float | None = None) -> MaintenanceInterval:
+    """The first crossing governs; with a horizon, a first crossing beyond it (or none) is
+    "beyond the horizon"."""
+    found = [c for c in crossings if c.passes is not None]
+    simulated = float(prediction.cumulative_passes[-1])
+    gov = min(found, key=lambda c: c.passes) if found else None
+    if gov is None or (horizon_passes is not None and gov.passes > horizon_passes):
+        return MaintenanceInterval(None, None, None, None, False, simulated, crossings, horizon_passes)
+    ppd = prediction.passes_per_day
+    return MaintenanceInterval(
+        passes=gov.passes, mgt=gov.passes * prediction.mgt_per_pass,
+        days=gov.passes / ppd if ppd > 0.0 else None, limit=gov.name, extrapolated=gov.extrapolated,
+        simulated_passes=simulated, crossings=crossings,
+    )
+
+
+def _rrd_target(limits: MaintenanceLimits, prediction) -> tuple:
+    return limits.rrd_target or (prediction.contact[0].y_mm, prediction.contact[0].rrd_mm)
+
+
 def maintenance_interval(prediction, limits: MaintenanceLimits = MaintenanceLimits(),
                          reference: tuple[Profile, Profile] | None = None) -> MaintenanceInterval:
     """The interval of a :class:`~railprof_core.wear.prediction.WearPrediction` under ``limits``.
@@ -178,47 +285,68 @@ def maintenance_interval(prediction, limits: MaintenanceLimits = MaintenanceLimi
     governing; contact quality is that of the fleet wheel on the sections' mean profiles.
     """
     passes = prediction.cumulative_passes
-    n = passes.size
-    side = np.zeros(n)
-    vert = np.zeros(n)
-    total = np.zeros(n)
-    for p in range(n):
-        m = prediction.wear_measures(p, reference)
-        side[p] = float(np.max(m["side_wear_mm"]))
-        vert[p] = float(np.max(m["vertical_wear_mm"]))
-        total[p] = float(np.max(total_wear_mm(m["vertical_wear_mm"], m["side_wear_mm"])))  # per section, then the worst
-    contact = prediction.contact[:n]
-    target = limits.rrd_target or (contact[0].y_mm, contact[0].rrd_mm)
-    lo, hi = limits.conicity_band
-    conicity = np.array([c.equivalent_conicity for c in contact])
-    outside = np.where(np.isfinite(conicity), np.maximum(lo - conicity, conicity - hi), -np.inf)  # > 0 outside the band; NaN (table too short) never counts
-    rrd = np.array([_rrd_deviation(c, np.asarray(target[0]), np.asarray(target[1]), limits.rrd_range_mm) for c in contact])
-    jump = np.array([c.rail_jump_mm(limits.contact_jump_range_mm) for c in contact])
-    crossings = []
-    for name, values, exceed, limit, extrapolate in (
-        ("side_wear", side, side, limits.side_wear_mm, True),
-        ("vertical_wear", vert, vert, limits.vertical_wear_mm, True),
-        ("total_wear", total, total, limits.total_wear_mm, True),
-        ("conicity", conicity, outside, 0.0, False),  # exceed > 0: outside the band
-        ("rrd_deviation", rrd, rrd, limits.rrd_tolerance_mm, False),
-        ("contact_jump", jump, jump, limits.contact_jump_mm, False),
-    ):
-        if limit is None:  # switched off
-            crossings.append(LimitCrossing(name, None, None, False, tuple(float(v) for v in values)))
-            continue
-        reached = first_crossing(passes, exceed, limit if name != "conicity" else 1e-12)
-        extra = None if reached is not None or not extrapolate else extrapolate_linear(passes, values, limit)
-        shown_limit = list(limits.conicity_band) if name == "conicity" else float(limit)
-        crossings.append(LimitCrossing(name, shown_limit, reached if reached is not None else extra,
-                                       reached is None and extra is not None, tuple(float(v) for v in values)))
-    found = [c for c in crossings if c.passes is not None]
-    simulated = float(passes[-1])
-    if not found:
-        return MaintenanceInterval(None, None, None, None, False, simulated, tuple(crossings))
-    gov = min(found, key=lambda c: c.passes)
-    ppd = prediction.passes_per_day
-    return MaintenanceInterval(
-        passes=gov.passes, mgt=gov.passes * prediction.mgt_per_pass,
-        days=gov.passes / ppd if ppd > 0.0 else None, limit=gov.name, extrapolated=gov.extrapolated,
-        simulated_passes=simulated, crossings=tuple(crossings),
-    )
+    target = _rrd_target(limits, prediction)
+    states = [_state_values(prediction, p, limits, reference, target) for p in range(passes.size)]
+    values = {name: np.array([s[name] for s in states]) for name in LIMIT_NAMES}
+    return _interval(prediction, _crossings(passes, values, _checks(limits, ()), extrapolate=True))
+
+
+def default_horizon_passes(section: Section, years: float = HORIZON_YEARS) -> float:
+    """Vehicle passes of ``years`` of the section's traffic (:meth:`Section.passes_per_day`)."""
+    ppd = section.passes_per_day()
+    if not (math.isfinite(years) and years > 0.0):
+        raise ParameterError(f"the horizon must be a positive number of years, got {years!r}")
+    if not ppd > 0.0:
+        raise ParameterError(f"section {section.section_id!r} has no traffic volume (passes per day): give the "
+                             "horizon in vehicle passes")
+    return years * DAYS_PER_YEAR * ppd
+
+
+def run_to_limit(section: Section, wheels: Profile, rail_high: Profile, rail_low: Profile,
+                 limits: MaintenanceLimits = MaintenanceLimits(), horizon_passes: float | None = None, *,
+                 settings=None, quick: bool = False, reference: tuple[Profile, Profile] | None = None,
+                 placed_as: tuple[Profile, Profile] | None = None, extra_limits: tuple[ExtraLimit, ...] = (),
+                 max_steps: int = MAX_STEPS, progress: Callable[[int, float], None] | None = None):
+    """Run the wear loop (:func:`~railprof_core.wear.prediction.predict_rail_wear`, ``settings``,
+    ``quick``, ``placed_as``, ``progress`` as there) until the first limit is crossed or
+    ``horizon_passes`` vehicle passes are reached (default :func:`default_horizon_passes`: 10 years
+    of the section's traffic). Returns the prediction and its :class:`MaintenanceInterval`, found
+    within the simulated states (linear between the two that bracket the crossing, never
+    extrapolated), or ``beyond_horizon_passes`` when no limit is reached within the horizon.
+    ``limits``, ``reference`` as :func:`maintenance_interval`; ``extra_limits`` are evaluated on
+    every state too (one of a built-in name replaces that one). Raises :class:`BudgetError` when
+    ``max_steps`` steps end before either: a runaway (steps far too small for the horizon)."""
+    from ..budget import WEAR_STEPS
+    from .prediction import predict_rail_wear
+
+    if int(max_steps) != max_steps or max_steps < 1:
+        raise ParameterError(f"max_steps must be a positive integer, got {max_steps!r}")
+    WEAR_STEPS.check(max_steps, "the run to the limit", "use a smaller horizon or larger steps (depth_cap_mm)")
+    horizon = default_horizon_passes(section) if horizon_passes is None else float(horizon_passes)
+    if not (math.isfinite(horizon) and horizon > 0.0):
+        raise ParameterError(f"the horizon must be a positive number of vehicle passes, got {horizon_passes!r}")
+    checks = _checks(limits, tuple(extra_limits))
+    extra = {e.name: e for e in extra_limits}
+    states: list[dict] = []
+
+    def stop(pred) -> bool:
+        """Values of the new states; True once the last one crosses a limit or the horizon."""
+        target = _rrd_target(limits, pred)
+        for p in range(len(states), len(pred.arcs)):
+            values = _state_values(pred, p, limits, reference, target)
+            values.update({name: float(e.value(pred, p)) for name, e in extra.items()})
+            states.append(values)
+        last = states[-1]
+        crossed = any(threshold is not None and exceed(np.array([last[name]]))[0] >= threshold
+                      for name, _, threshold, exceed, _ in checks)
+        return crossed or pred.cumulative_passes[-1] >= horizon
+
+    pred = predict_rail_wear(section, wheels, rail_high, rail_low, steps=int(max_steps), quick=quick, settings=settings,
+                             progress=progress, placed_as=placed_as, until=stop)
+    if not stop(pred):
+        raise BudgetError(f"{max_steps} wear steps reached {pred.cumulative_passes[-1]:.0f} of the horizon's "
+                          f"{horizon:.0f} vehicle passes without crossing a limit: raise max_steps, let the steps "
+                          "grow (WearSettings.depth_cap_mm) or shorten the horizon")
+    passes = pred.cumulative_passes
+    values = {name: np.array([s[name] for s in states]) for name in states[0]}
+    return pred, _interval(pred, _crossings(passes, values, checks, extrapolate=False), horizon)

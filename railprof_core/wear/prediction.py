@@ -59,6 +59,11 @@ SEED003_REGION_IN_CURVE_M = 25.0
 """Part of that region assumed inside the circular curve (the seed does not say; 20 m of transition precede it)."""
 PATCH_CHUNK = 800
 """FASTSIM patches per batch (bounds the memory of the 40 × 40 fields)."""
+RATE_TOL = 0.3
+"""Relative change of the peak wear per pass between consecutive steps within which adaptive steps
+grow (:class:`WearSettings`). Quick runs of LM on CHN60 worn at the gauge corner on R300 change it
+by 0.77–1.35× from one step to the next even with 0.02 mm steps, a tenth of the advisor's: that
+scatter is the dynamics', smaller steps do not remove it."""
 
 
 @dataclass(frozen=True)
@@ -86,10 +91,22 @@ class WearSettings:
     the calibration to a section's measured history fits it per rail
     (:mod:`railprof_core.wear.calibration`). With steps sized by
     ``max_depth_per_step_mm`` a run at scale k passes through the same profiles as the unscaled run,
-    after 1/k times the passes (tests/test_wear_calibration.py)."""
+    after 1/k times the passes (tests/test_wear_calibration.py).
+    ``depth_cap_mm``: adaptive steps (:func:`step_depth_mm`), None for a fixed depth: the first
+    step removes ``max_depth_per_step_mm`` at its deepest point (the small run-in depth), and each
+    next step doubles that depth, up to this cap, when the peak wear per pass on the current
+    profiles agrees within ``rate_tol`` (relative) with the peak of the previous step's profiles
+    (the profile has run in), halves it, down to the first depth, when they differ by about twice
+    that (the profile changes fast), and keeps it otherwise. The rule sees depths and
+    ratios of wear per pass only, never passes, so a scaled law still runs through the same
+    profiles. Agreement: the ratio of the two peaks within [1/(1 + tol), 1 + tol]; fast change:
+    outside [1/(1 + tol)², (1 + tol)²]. ``rate_tol`` (default :data:`RATE_TOL`) sits above the step-to-step scatter of the
+    wear per pass that small steps do not remove (it comes from the dynamics' contacts)."""
 
     passes_per_step: float = 2500.0
     max_depth_per_step_mm: float | None = None
+    depth_cap_mm: float | None = None
+    rate_tol: float = RATE_TOL
     law: str = "tgamma-u75v"
     material: str = "U75V"
     jendel_level: str = "mid"
@@ -134,6 +151,12 @@ class WearSettings:
         if scales.size not in (1, 2) or not np.all(np.isfinite(scales) & (scales > 0.0)):
             raise ParameterError("the wear scale (calibration factor) must be a positive number, or two (high, low), "
                                  f"got {self.wear_scale!r}")
+        if self.depth_cap_mm is not None and not (self.max_depth_per_step_mm is not None
+                                                  and self.depth_cap_mm >= self.max_depth_per_step_mm):
+            raise ParameterError(f"adaptive steps: the depth cap {self.depth_cap_mm!r} mm needs a first depth "
+                                 "max_depth_per_step_mm at or below it")
+        if not (math.isfinite(self.rate_tol) and self.rate_tol > 0.0):
+            raise ParameterError(f"the rate tolerance of adaptive steps must be a positive number, got {self.rate_tol!r}")
 
     def rail_wear_scale(self, high: int) -> np.ndarray:
         """:attr:`wear_scale` per rail index (0 left, 1 right) for the high rail's index ``high``."""
@@ -202,7 +225,9 @@ class WearStep:
     ``smoothing_error`` their relative difference; ``depth_per_pass_max_mm`` the deepest point of one
     vehicle pass. ``wall_s`` the step's wall time, ``dynamics_wall_s`` of which the simulation.
     With wheel wear: ``wheel_area_applied_mm2`` ∫ d ds on the mean wheel, ``wheel_patch_wear_area_mm2``
-    the same from the patches (conservation)."""
+    the same from the patches (conservation). ``depth_mm``: the deepest point of the applied
+    (averaged) depth over both rails and all sections, the depth a depth-sized step was sized to
+    (None in checkpoints written before it was recorded)."""
 
     step: int
     passes: float
@@ -217,6 +242,7 @@ class WearStep:
     dynamics_wall_s: float
     wheel_area_applied_mm2: float = 0.0
     wheel_patch_wear_area_mm2: float = 0.0
+    depth_mm: float | None = None
 
     def to_json(self) -> dict:
         return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in asdict(self).items()}
@@ -390,6 +416,7 @@ class _Run:
     nominal: tuple[Profile, Profile]
     settings: WearSettings
     route: Route
+    chainage_m: np.ndarray
     sections_route_m: np.ndarray
     speed_m_s: float
     veh: object
@@ -460,7 +487,24 @@ def _step_contacts(run: _Run, arcs_now, whole: WheelRailTable, progress: Callabl
     return sim.contacts[a.sample, a.wheelset], a.section, a.weight, time.perf_counter() - t0
 
 
-def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None] | None) -> tuple[list, WearStep]:
+def step_depth_mm(settings: WearSettings, done: list[WearStep], peak_per_pass_mm: float) -> float:
+    """Deepest wear (mm) of the next depth-sized step: ``settings.max_depth_per_step_mm``, or with
+    ``depth_cap_mm`` the adaptive rule of :class:`WearSettings` from the last step of ``done`` and
+    the peak of the (averaged) wear per pass on the current profiles, ``peak_per_pass_mm``."""
+    first, cap = settings.max_depth_per_step_mm, settings.depth_cap_mm
+    last = done[-1] if done else None
+    if cap is None or last is None or last.depth_mm is None:
+        return first
+    change = abs(math.log(peak_per_pass_mm * last.passes / last.depth_mm))  # peak per pass now / the last step's
+    tol = math.log1p(settings.rate_tol)
+    if change <= tol:
+        return min(2.0 * last.depth_mm, cap)
+    if change > 2.0 * tol:
+        return max(0.5 * last.depth_mm, first)
+    return min(max(last.depth_mm, first), cap)
+
+
+def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None] | None) -> tuple[tuple, WearStep]:
     """Dynamics, patch wear, accumulation and update of one step; returns the new arcs and the record."""
     t0 = time.perf_counter()
     st = run.settings
@@ -516,9 +560,9 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
     acc *= scale[:, None, None]
     passes = st.passes_per_step
     if st.max_depth_per_step_mm is not None:  # sized on the depth the update applies: after the moving average
-        passes = passes_for_max_depth(np.concatenate([
-            moving_average(acc[r, j, :a.s_mm.size], a.step_mm, st.average_width_mm)
-            for r in (LEFT, RIGHT) for j, a in enumerate(arcs_now[r])]), st.max_depth_per_step_mm)
+        averaged = np.concatenate([moving_average(acc[r, j, :a.s_mm.size], a.step_mm, st.average_width_mm)
+                                   for r in (LEFT, RIGHT) for j, a in enumerate(arcs_now[r])])
+        passes = passes_for_max_depth(averaged, step_depth_mm(st, run.steps, float(averaged.max())))
     n_sec = run.sections_route_m.size
     rec = {k: np.zeros((2, n_sec)) for k in ("applied", "unsmoothed", "area", "error", "peak")}
     new_arcs, applied = [[], []], [[], []]
@@ -535,7 +579,7 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
             rec["area"][r, j] = u.area_mm2
             rec["error"][r, j] = u.area_error
             rec["peak"][r, j] = float(d_pass.max())
-    run.applied.append(applied)
+    run.applied.append(_frozen(applied))
     wheel_rec = (0.0, 0.0)
     if wheel_on:
         wheel_passes = passes / st.wheel_wear_fleet_vehicles
@@ -544,10 +588,11 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
         run.wheel_arcs.append(u.arc)
         wheel_rec = (float(np.sum(u.applied_depth_mm) * wheel_arc.step_mm), wheel_patch_area * wheel_passes)
     step = WearStep(len(run.steps) + 1, float(passes), rec["applied"], rec["unsmoothed"], rec["area"], rec["error"],
-                    rec["peak"], patch_area * passes, int(flat.normal_force_n.size), time.perf_counter() - t0, t_dyn, *wheel_rec)
+                    rec["peak"], patch_area * passes, int(flat.normal_force_n.size), time.perf_counter() - t0, t_dyn, *wheel_rec,
+                    depth_mm=max(float(d.max()) for r in applied for d in r))
     if progress:
         progress(1.0)
-    return new_arcs, step
+    return _frozen(new_arcs), step
 
 
 def predict_rail_wear(
@@ -562,6 +607,7 @@ def predict_rail_wear(
     resume: bool = False,
     progress: Callable[[int, float], None] | None = None,
     placed_as: tuple[Profile, Profile] | None = None,
+    until: Callable[[WearPrediction], bool] | None = None,
 ) -> WearPrediction:
     """Predict the wear of the section's high and low rails over ``steps`` update steps.
 
@@ -572,7 +618,9 @@ def predict_rail_wear(
     ``progress(step, fraction)`` is called during each step. ``placed_as`` (high, low): the rails,
     in the same profile frames, whose gauge points and running surfaces place the rails throughout
     (:class:`railprof_core.contact.geometry.Track`; default the starting rails): e.g. the measured
-    rails for ground ones, so the grinding's lowering and gauge widening count.
+    rails for ground ones, so the grinding's lowering and gauge widening count. ``until``: a stop
+    predicate called with the prediction so far after every step (and on a resumed run's last
+    state); the run ends when it returns True, ``steps`` is then the most steps taken.
     """
     if int(steps) != steps or steps < 1:
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")
@@ -603,18 +651,19 @@ def predict_rail_wear(
         if p.kind is not ProfileKind.RAIL:
             raise ParameterError(f"{p.name!r} is not a rail profile")
     digest = input_hash(section, wheels, nominal + tuple(placed), st)
-    arcs0 = [[arc_resample(nominal[r], st.arc_step_mm)] * sections_m.size for r in (LEFT, RIGHT)]
+    arcs0 = tuple((arc_resample(nominal[r], st.arc_step_mm),) * sections_m.size for r in (LEFT, RIGHT))
     wheel0 = [arc_resample(wheels, st.arc_step_mm)] if st.wheel_wear_fleet_vehicles is not None else []
-    run = _Run(section, wheels, nominal, st, route, st.lead_in_m + sections_m, speed_kmh / 3.6, veh, irr,
+    run = _Run(section, wheels, nominal, st, route, sections_m, st.lead_in_m + sections_m, speed_kmh / 3.6, veh, irr,
                [arcs0], [], [], [], wheel0, tuple(placed))
     from . import checkpoint
 
     if checkpoint_dir is not None and resume:
         checkpoint.restore(checkpoint_dir, digest, run)
+        run.arcs, run.applied = [_frozen(a) for a in run.arcs], [_frozen(a) for a in run.applied]
     wall0 = time.perf_counter()
     table = _table(run, run.arcs[-1])
     run.contact = run.contact[: len(run.arcs) - 1] + [_contact_state(table)]
-    while len(run.steps) < steps:
+    while len(run.steps) < steps and not (until is not None and run.steps and until(_prediction(run, digest, wall0))):
         p = len(run.steps) + 1
         new_arcs, rec = _one_step(run, table, (lambda f, p=p: progress(p, f)) if progress else None)
         run.arcs.append(new_arcs)
@@ -623,17 +672,27 @@ def predict_rail_wear(
         run.contact.append(_contact_state(table))
         if checkpoint_dir is not None:
             checkpoint.save(checkpoint_dir, digest, run)
-    traffic = section.traffic
+    return _prediction(run, digest, wall0)
+
+
+def _frozen(state) -> tuple:
+    """One state's per-rail lists of sections (profiles or depths) as tuples."""
+    return tuple(tuple(r) for r in state)
+
+
+def _prediction(run: _Run, digest: str, wall0: float) -> WearPrediction:
+    """The prediction of the steps done so far (the states are already tuples: no copies)."""
+    traffic = run.section.traffic
     if traffic:  # the mean of the vehicle types, weighted by their passes per day when given
         daily = np.array([t.passes_per_day for t in traffic])
         mgt_per_pass = float(np.average([t.mgt_per_pass() for t in traffic], weights=daily if daily.sum() > 0 else None))
     else:  # the simulated vehicle's weight: 8 static wheel loads
         mgt_per_pass = 8.0 * run.static_wheel_load_n / 9.80665 / 1e9
     return WearPrediction(
-        section=section, settings=st, chainage_m=sections_m, nominal=nominal, wheel=wheels, high=hi,
-        arcs=tuple(tuple(tuple(r) for r in a) for a in run.arcs),
-        applied_depth_mm=tuple(tuple(tuple(r) for r in a) for a in run.applied),
-        steps=tuple(run.steps), contact=tuple(run.contact), mgt_per_pass=mgt_per_pass, wheel_arcs=tuple(run.wheel_arcs),
-        passes_per_day=section.passes_per_day(), wall_s=time.perf_counter() - wall0, input_hash=digest,
+        section=run.section, settings=run.settings, chainage_m=run.chainage_m,
+        nominal=run.nominal, wheel=run.wheel, high=high_side(run.section), arcs=tuple(run.arcs),
+        applied_depth_mm=tuple(run.applied), steps=tuple(run.steps), contact=tuple(run.contact),
+        mgt_per_pass=mgt_per_pass, wheel_arcs=tuple(run.wheel_arcs), passes_per_day=run.section.passes_per_day(),
+        wall_s=time.perf_counter() - wall0, input_hash=digest,
     )
 
