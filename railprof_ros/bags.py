@@ -11,6 +11,7 @@ those of one upload session, ``UPLOAD_SPACING_S`` apart, so a bag replays in sec
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +19,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from railprof_core.campaign import Campaign
+from railprof_core.errors import RailprofError
 from railprof_ros import convert as cv
 from railprof_ros.typestore import typestore
 
@@ -81,9 +83,36 @@ class BagMessage:
     data: bytes
 
 
+class BagError(RailprofError):
+    """A bag is missing, not a rosbag2 directory, truncated or garbled."""
+
+
+@contextmanager
+def _reading(path: Path):
+    """Open a bag with ``Reader``; whatever a missing, foreign, truncated or garbled bag raises
+    while it is read becomes a :class:`BagError` naming it."""
+    if not path.exists():
+        raise BagError(f"{path}: no such bag; give a rosbag2 directory (metadata.yaml and .mcap or .db3 files)")
+    if not path.is_dir():
+        raise BagError(f"{path} is a file; a bag is a rosbag2 directory (metadata.yaml and .mcap or .db3 files)")
+    try:
+        with Reader(path) as r:
+            yield r
+    except RailprofError:
+        raise
+    except Exception as exc:  # rosbags, sqlite3, mcap, CDR and YAML errors of a damaged bag
+        raise BagError(f"cannot read the bag {path}: {type(exc).__name__}: {exc}; is it a complete rosbag2 "
+                       "directory?") from None
+
+
 def bag_messages(path: str | Path, topics: list[str] | None = None) -> tuple[list[BagMessage], dict]:
-    """All messages (raw CDR, in time order) and ``{topic: (msgtype, [Qos])}`` of a bag."""
-    with Reader(Path(path)) as r:
+    """All messages (raw CDR, in time order) and ``{topic: (msgtype, [Qos])}`` of a bag; ``topics``
+    must all be in it."""
+    with _reading(Path(path)) as r:
+        missing = sorted(set(topics or ()) - {c.topic for c in r.connections})
+        if missing:
+            raise BagError(f"{path} has no topic {', '.join(missing)}; its topics: "
+                           + ", ".join(sorted({c.topic for c in r.connections})))
         conns = [c for c in r.connections if topics is None or c.topic in topics]
         info = {c.topic: (c.msgtype, list(getattr(c.ext, "offered_qos_profiles", []) or [])) for c in conns}
         msgs = [BagMessage(c.topic, c.msgtype, t, bytes(d)) for c, t, d in r.messages(connections=conns)]
@@ -107,8 +136,11 @@ def read_campaign(path: str | Path, *, strict: bool = True) -> Campaign:
     def each(msgtype: str, fn):
         out, seen = [], set()
         for m in by_type.get(msgtype, []):
-            msg = ts.deserialize_cdr(m.data, msgtype)
             try:
+                try:
+                    msg = ts.deserialize_cdr(m.data, msgtype)
+                except Exception as exc:  # a garbled CDR payload
+                    raise cv.MessageError(f"cannot decode it as {msgtype} ({type(exc).__name__}: {exc})") from None
                 value = fn(msg)
             except cv.MessageError as exc:
                 if strict:
@@ -134,7 +166,7 @@ def bag_info(path: str | Path) -> dict:
     the railprof messages in it cover (sections, campaigns, measurement times)."""
     path = Path(path)
     ts = typestore()
-    with Reader(path) as r:
+    with _reading(path) as r:
         topics = {}
         for c in r.connections:
             qos = [q._asdict() for q in (getattr(c.ext, "offered_qos_profiles", []) or [])]

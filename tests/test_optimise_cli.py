@@ -211,7 +211,7 @@ def test_text_summary(capsys, worn):
     ({"--curve-radius": "20"}, "radius"),
     ({"--cant-mm": "300"}, "cant"),
     ({"--max-evaluations": "1"}, "at least 2"),
-    ({"--plot": "fig.unknownformat"}, "cannot write the plot"),
+    ({"--plot": "fig.unknownformat"}, "unknown image format"),
 ])
 def test_bad_inputs_give_one_line_errors(capsys, worn, tmp_path, monkeypatch, change, message):
     argv, _ = worn

@@ -13,6 +13,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..budget import DISPLACEMENTS
 from ..errors import ContactError, ParameterError
 from ..frames import (
     NOMINAL_FLANGE_BACK_MM,
@@ -193,10 +194,16 @@ class ContactTable:
         return rows
 
 
+MAX_DISPLACEMENT_MM = 40.0
+"""Largest lateral wheelset displacement of a contact sweep (mm): flange contact comes at about 10 mm."""
+
+
 def displacement_grid(y_max_mm: float = 20.0, dy_mm: float = 0.1) -> np.ndarray:
     """Symmetric lateral displacements −y_max … +y_max (mm) at step dy (mm), including 0."""
-    if not (0.0 < dy_mm <= y_max_mm) or not np.isfinite(y_max_mm):
-        raise ParameterError(f"need 0 < dy ({dy_mm:g} mm) <= y_max ({y_max_mm:g} mm)")
+    if not (0.0 < dy_mm <= y_max_mm <= MAX_DISPLACEMENT_MM):
+        raise ParameterError(f"need 0 < dy ({dy_mm:g} mm) <= y_max ({y_max_mm:g} mm) <= {MAX_DISPLACEMENT_MM:g} mm")
+    DISPLACEMENTS.check(2.0 * y_max_mm / dy_mm + 1, f"displacements ±{y_max_mm:g} mm by {dy_mm:g} mm",
+                        "use a larger step (--dy)")
     n = int(round(y_max_mm / dy_mm))
     return dy_mm * np.arange(-n, n + 1)
 

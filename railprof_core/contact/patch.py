@@ -32,6 +32,8 @@ from .kik_piotrowski import ContactGap, KikPiotrowskiContact, fastsim_kp, kik_pi
 from .multipoint import split_normal_load
 from .polach import PolachParameters, polach
 
+MAX_CREEPAGE = 0.1
+"""Largest longitudinal or lateral creepage accepted (beyond it the wheel slides, not rolls)."""
 TANGENTIAL = ("fastsim", "kalker", "she", "polach")
 DEFAULT_MATERIAL = {"archard": "R260", "tgamma-u75v": "U75V", "tgamma-usfd": "R260"}
 """Worn rail steel per wear law: R260 (ex UIC 900A, the USFD rail), U75V for its own function."""
@@ -152,6 +154,11 @@ def analyse_patch(
         raise ParameterError(f"unknown normal-contact model {model!r}; use hertz or kp")
     if len(creep) != 3 or not all(math.isfinite(c) for c in creep):
         raise ParameterError("creepage must be three finite numbers: ξ, η, φ (1/mm); NaN is not a creepage")
+    if not (abs(creep[0]) <= MAX_CREEPAGE and abs(creep[1]) <= MAX_CREEPAGE):
+        raise ParameterError(f"creepages ξ {creep[0]:g}, η {creep[1]:g} must lie in [-{MAX_CREEPAGE:g}, "
+                             f"{MAX_CREEPAGE:g}] (rolling contact saturates near 0.01)")
+    if not 0.0 < mu <= 1.0:
+        raise ParameterError(f"friction coefficient {mu!r} must be in (0, 1] (dry steel on steel: 0.3–0.6)")
     if not (math.isfinite(speed_kmh) and speed_kmh > 0.0):
         raise ParameterError("the speed must be positive (km/h)")
     mat = material(worn_material or DEFAULT_MATERIAL[wear])

@@ -14,12 +14,14 @@ vertical level (positive up), measured (CSV) or generated from the FRA spectra w
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..budget import POINTS, read_text
 from ..errors import DynamicsError, ParameterError
 
 RAIL_SPAN_M = 1.5
@@ -232,17 +234,16 @@ def read_irregularity_csv(path: str | Path) -> Irregularities:
     """Measured irregularities from a CSV with the header ``s_m, lateral_left_mm, lateral_right_mm,
     vertical_left_mm, vertical_right_mm`` (uniform chainage step)."""
     p = Path(path)
-    if not p.is_file():
-        raise ParameterError(f"irregularity file {str(p)!r} does not exist")
-    with p.open(newline="") as fh:
-        reader = csv.DictReader(fh)
-        missing = [c for c in _CSV_COLUMNS if c not in (reader.fieldnames or [])]
-        if missing:
-            raise ParameterError(f"{p.name}: missing column(s) {', '.join(missing)}; expected header {', '.join(_CSV_COLUMNS)}")
-        rows = list(reader)
+    text = read_text(p, "irregularity file")
+    reader = csv.DictReader(io.StringIO(text, newline=""))
+    missing = [c for c in _CSV_COLUMNS if c not in (reader.fieldnames or [])]
+    if missing:
+        raise ParameterError(f"{p.name}: missing column(s) {', '.join(missing)}; expected header {', '.join(_CSV_COLUMNS)}")
+    rows = list(reader)
+    POINTS.check(len(rows), f"irregularity file {str(p)!r}", "give a shorter record")
     try:
         cols = {c: np.array([float(r[c]) for r in rows]) for c in _CSV_COLUMNS}
-    except ValueError as exc:
+    except (TypeError, ValueError) as exc:  # TypeError: a short row
         raise ParameterError(f"{p.name}: a value is not a number ({exc})") from None
     return Irregularities(**cols, source=str(p))
 

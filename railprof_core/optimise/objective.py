@@ -241,6 +241,9 @@ class RailPairProblem:
                  max_jump_mm: float | None = None, depth_per_pass_mm: float = 0.2) -> None:
         if low is None and high is None:
             raise ParameterError("give a design region for the low rail, the high rail or both")
+        if not 0.0 <= smooth_weight < math.inf:
+            raise ParameterError(f"smoothness weight {smooth_weight!r} must be >= 0 (seed 000 eq. 10; default "
+                                 f"{DEFAULT_SMOOTH_WEIGHT:g})")
         self.wheelset = wheelset
         self.track = track
         self.high_side = Side(high_side)

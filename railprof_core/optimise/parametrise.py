@@ -52,6 +52,14 @@ class RailDesignRegion:
         return self.y_a_mm + j * (self.y_b_mm - self.y_a_mm) / (self.n_control + 1)
 
 
+MAX_REMOVAL_MM = 10.0
+"""Deepest removal a grinding design may ask for (mm): re-profiling takes tenths of a millimetre to
+a few millimetres; beyond 10 mm the rail is renewed, not ground."""
+MIN_DEPTH_PER_PASS_MM = 0.01
+"""Shallowest removal per grinding pass (mm; a pass takes 0.05–0.3 mm), so that the passes
+(≤ 1000) always fit their message field."""
+
+
 @dataclass(frozen=True)
 class GrindingReport:
     """Metal removed from a rail by a design (grinding only removes metal).
@@ -110,8 +118,8 @@ class RailParametrisation:
                 f"design region [{region.y_a_mm:g}, {region.y_b_mm:g}] mm is not inside rail {current.name!r} "
                 f"([{current.y_mm[0]:g}, {current.y_mm[-1]:g}] mm)"
             )
-        if not (math.isfinite(max_removal_mm) and max_removal_mm > 0.0):
-            raise ParameterError(f"max removal must be a positive depth in mm, got {max_removal_mm!r}")
+        if not 0.0 < max_removal_mm <= MAX_REMOVAL_MM:
+            raise ParameterError(f"max removal {max_removal_mm!r} mm must be in (0, {MAX_REMOVAL_MM:g}] mm")
         self.current = current
         self.region = region
         self.max_removal_mm = float(max_removal_mm)
@@ -182,6 +190,14 @@ def _subgrid(y: np.ndarray, step: float) -> np.ndarray:
     return np.array(keep)
 
 
+def check_depth_per_pass(depth_per_pass_mm: float) -> None:
+    """Raise :class:`ParameterError` unless the removal per pass is in
+    [:data:`MIN_DEPTH_PER_PASS_MM`, :data:`MAX_REMOVAL_MM`] mm."""
+    if not MIN_DEPTH_PER_PASS_MM <= depth_per_pass_mm <= MAX_REMOVAL_MM:
+        raise ParameterError(f"depth per grinding pass {depth_per_pass_mm!r} mm must be in "
+                             f"[{MIN_DEPTH_PER_PASS_MM:g}, {MAX_REMOVAL_MM:g}] mm")
+
+
 def grinding_report(current: Profile, y_mm: np.ndarray, z_new_mm: np.ndarray,
                     depth_per_pass_mm: float = 0.2) -> GrindingReport:
     """Removal of a new rail surface ``z_new_mm`` at ``y_mm`` relative to ``current`` (mm).
@@ -190,8 +206,7 @@ def grinding_report(current: Profile, y_mm: np.ndarray, z_new_mm: np.ndarray,
     so that the map integrated along the current surface's arc length equals the removed area
     ∫ (z_new − z_current) dy. Raises :class:`OptimisationError` if the new surface adds metal.
     """
-    if not (math.isfinite(depth_per_pass_mm) and depth_per_pass_mm > 0.0):
-        raise ParameterError(f"depth per grinding pass must be positive (mm), got {depth_per_pass_mm!r}")
+    check_depth_per_pass(depth_per_pass_mm)
     y = np.asarray(y_mm, dtype=float)
     vertical = np.asarray(z_new_mm, dtype=float) - current.z(y)
     clearance = float(vertical.min())

@@ -27,6 +27,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
+from ..budget import DISPLACEMENTS
 from ..contact.geometry import Track, Wheelset
 from ..dynamics.track import balance_speed_m_s
 from ..dynamics.vehicle import vehicle_preset
@@ -38,7 +39,7 @@ from .curving import CurvingCase
 from .mars import MarsOptions, mars
 from .nsga import SEED004, ParetoResult, TradeoffProblem, nsga2
 from .objective import DEFAULT_SMOOTH_WEIGHT, OptimisationResult, PairAssessment, RailPairProblem
-from .parametrise import RailDesignRegion
+from .parametrise import RailDesignRegion, check_depth_per_pass
 from .scipy_solvers import differential_evolution_solve, slsqp
 from .targets import REGION_BREAKS_MM, TargetRRD, reference_target, seed000_targets, target_from_file
 
@@ -408,11 +409,12 @@ def optimise_rail_pair(
         raise ParameterError(f"curve radius {radius_m!r} m: use 0 (tangent) or |R| >= 50 m, signed > 0 curving left")
     if not (math.isfinite(cant_mm) and 0.0 <= cant_mm <= 200.0):
         raise ParameterError(f"cant {cant_mm!r} mm must be between 0 and 200 mm")
-    if not (math.isfinite(depth_per_pass_mm) and depth_per_pass_mm > 0.0):
-        raise ParameterError(f"depth per grinding pass must be positive (mm), got {depth_per_pass_mm!r}")
+    check_depth_per_pass(depth_per_pass_mm)
     if not (math.isfinite(y_max_mm) and math.isfinite(dy_mm) and 0.0 < dy_mm and 2.0 * dy_mm <= y_max_mm <= 40.0):
         raise ParameterError(f"displacements 0…{y_max_mm!r} mm in steps of {dy_mm!r} mm: "
                              "need 0 < 2·step <= max <= 40 mm")
+    DISPLACEMENTS.check(y_max_mm / dy_mm + 1, f"displacements 0…{y_max_mm:g} mm by {dy_mm:g} mm",
+                        "use a larger step (--dy)")
     if nsga_objectives not in ("removal", "wear"):
         raise ParameterError(f"NSGA-II objectives {nsga_objectives!r}: use removal or wear")
     budget = DEFAULT_MAX_EVALUATIONS[method] if max_evaluations is None else int(max_evaluations)

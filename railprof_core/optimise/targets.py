@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..budget import POINTS, read_text
 from ..contact.geometry import Track, Wheelset, contact_table
 from ..errors import ParameterError, ProfileFormatError
 from ..frames import Side
@@ -62,10 +63,8 @@ def target_from_file(path: str | Path) -> TargetRRD:
     semicolon or white space; lines starting with ``#`` and a header line are skipped."""
     p = Path(path)
     rows = []
-    try:
-        lines = p.read_text().splitlines()
-    except OSError as exc:
-        raise ProfileFormatError(f"cannot read target Δr file {str(p)!r}: {exc.strerror}") from None
+    lines = read_text(p, "target Δr file").splitlines()
+    POINTS.check(len(lines), f"target Δr file {str(p)!r}", "give fewer lines")
     for k, line in enumerate(lines, 1):
         text = line.split("#", 1)[0].replace(",", " ").replace(";", " ").split()
         if not text:

@@ -12,6 +12,7 @@ import sys
 from railprof_core import __version__
 from railprof_core.errors import RailprofError
 from railprof_ros.cli import advise, campaign, dynamics, geometry, optimise, patch, ros, wear
+from railprof_ros.cli._output import check_outputs
 from railprof_ros.cli.advise import SAMPLE_BAG
 
 __all__ = ["SAMPLE_BAG", "build_parser", "main"]
@@ -29,9 +30,15 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        check_outputs(args)
         return args.func(args)
     except RailprofError as exc:
         print(f"railprof: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:
         return 0
+    except OSError as exc:  # a path the checks up front could not foresee (full disk, lost permission, ...)
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"railprof: error: cannot access{where}: {exc.strerror or exc}; check the path and its permissions",
+              file=sys.stderr)
+        return 2

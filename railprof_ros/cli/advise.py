@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from railprof_core.errors import ParameterError
+from railprof_ros.cli._output import DIR
 
 
 SAMPLE_BAG = Path(__file__).resolve().parents[2] / "bags" / "sample_campaign"
@@ -48,6 +49,10 @@ def cmd_advise(args) -> int:
     campaign, problems = _load_advice_input(source)
     ids = [s.section_id for s in campaign.sections]
     if args.sections:
+        unknown = [x for x in (x.strip() for x in args.sections.split(",")) if x and x not in ids]
+        if unknown:
+            raise ParameterError(f"--sections: {source} has no section {', '.join(unknown)}; its sections: "
+                                 + (", ".join(ids) or "none"))
         ids = [x.strip() for x in args.sections.split(",") if x.strip()]
     if not ids:
         raise ParameterError(f"{source}: the campaign has no sections (SectionInfo); nothing to advise")
@@ -77,4 +82,4 @@ def add_parsers(sub) -> None:
     ad.add_argument("--quick", action="store_true", help="fewer steps and coarser grids: a run of under a minute")
     ad.add_argument("--seed", type=int, default=0, help="seed of the optimiser")
     ad.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ad.set_defaults(func=cmd_advise)
+    ad.set_defaults(func=cmd_advise, outputs={"out": DIR})

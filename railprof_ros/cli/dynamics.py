@@ -6,6 +6,7 @@ import json
 import sys
 
 from railprof_ros.cli._curve import add_curve_arguments
+from railprof_ros.cli._output import FILE, IMAGE
 
 
 
@@ -73,7 +74,7 @@ def add_parsers(sub) -> None:
     sm.add_argument("--json", action="store_true")
     sm.add_argument("--plot", help="write a PNG of displacements, Y/Q and ΔQ/Q")
     sm.add_argument("--save", help="write the recorded run (NPZ with JSON metadata)")
-    sm.set_defaults(func=cmd_simulate)
+    sm.set_defaults(func=cmd_simulate, outputs={"plot": IMAGE, "save": FILE})
 
     cs = sub.add_parser("critical-speed", help="hunting (critical) speed on tangent track")
     cs.add_argument("--vehicle", default="metro-b")

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from railprof_core.errors import ParameterError
+from railprof_ros.cli._output import DIR, IMAGE
 
 
 DEMO_DATA = Path(__file__).resolve().parents[2] / "tests" / "data" / "reference"
@@ -80,10 +81,12 @@ def _finite(v) -> float | None:
 
 def _read_rrd(path: Path, y_min: float, dy: float) -> tuple[np.ndarray, np.ndarray]:
     """Δr from a file: two columns (y, Δr in mm; comma or whitespace) or one column on a grid."""
-    if not path.is_file():
-        raise ParameterError(f"Δr file {str(path)!r} does not exist")
+    from railprof_core.budget import POINTS, read_text
+
+    lines = read_text(path, "Δr file").splitlines()
+    POINTS.check(len(lines), f"Δr file {str(path)!r}", "give fewer lines")
     rows = []
-    for n, line in enumerate(path.read_text().splitlines(), 1):
+    for n, line in enumerate(lines, 1):
         line = line.split("#")[0].strip()
         if not line:
             continue
@@ -150,7 +153,7 @@ def add_parsers(sub) -> None:
                    help="keep the wheelset level (the convention of the EN 15302 reference results)")
     c.add_argument("--json", action="store_true", help="print the JSON result")
     c.add_argument("--plot", help="write a PNG of Δr, contact angles and contact positions")
-    c.set_defaults(func=cmd_contact)
+    c.set_defaults(func=cmd_contact, outputs={"plot": IMAGE})
 
     k = sub.add_parser("conicity", help="EN 15302 equivalent conicity from a given Δr function")
     k.add_argument("--rrd", required=True, help="file: two columns y, Δr (mm), or one column on the --y-min/--dy grid")
@@ -169,9 +172,9 @@ def add_parsers(sub) -> None:
     s.add_argument("--align-region", help="lateral range 'Y0,Y1' (mm, nominal frame) fitted for alignment; default the field side")
     s.add_argument("--plot", help="write a PNG of the profile (and nominal)")
     s.add_argument("--json", action="store_true")
-    s.set_defaults(func=cmd_profile_show)
+    s.set_defaults(func=cmd_profile_show, outputs={"plot": IMAGE})
 
     d = sub.add_parser("demo", help="the main job on the bundled sample data; writes JSON and PNG to --out")
     d.add_argument("--out", default="out")
     d.add_argument("--data", default=str(DEMO_DATA), help="reference data folder (default: the bundled one)")
-    d.set_defaults(func=cmd_demo)
+    d.set_defaults(func=cmd_demo, outputs={"out": DIR})

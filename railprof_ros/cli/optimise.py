@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+from railprof_ros.cli._output import DIR, IMAGE
+
 
 
 def cmd_optimise(args) -> int:
@@ -122,7 +124,7 @@ def add_parsers(sub) -> None:
     ow.add_argument("--seed", type=int, default=1, help="seed of NSGA-II")
     ow.add_argument("--json", action="store_true", help="print the JSON result")
     ow.add_argument("--save", help="folder for optimise_wheel.json and wheel_<pick>.csv (y, z mm)")
-    ow.set_defaults(func=cmd_optimise_wheel)
+    ow.set_defaults(func=cmd_optimise_wheel, outputs={"save": DIR})
 
     op = sub.add_parser("optimise", help="grinding design of a curve's rails for a target Δr (MARS, SLSQP, DE, NSGA-II)")
     op.add_argument("--wheel-left", required=True, help="left wheel: standard name (LM, S1002, ...) or profile file")
@@ -160,4 +162,4 @@ def add_parsers(sub) -> None:
     op.add_argument("--json", action="store_true", help="print the JSON result")
     op.add_argument("--plot", help="write a PNG: profiles, removal depth, Δr before/after/target")
     op.add_argument("--save", help="folder for rail_low.csv, rail_high.csv (y, z mm) and optimise.json")
-    op.set_defaults(func=cmd_optimise)
+    op.set_defaults(func=cmd_optimise, outputs={"plot": IMAGE, "save": DIR})

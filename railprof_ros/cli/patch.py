@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from railprof_ros.cli._output import IMAGE
+
 
 
 def cmd_patch(args) -> int:
@@ -62,4 +64,4 @@ def add_parsers(sub) -> None:
     pa.add_argument("--nu", type=float, default=0.28, help="Poisson's ratio")
     pa.add_argument("--json", action="store_true", help="print the JSON result")
     pa.add_argument("--plot", help="write a PNG of the pressure, traction and stick/slip maps")
-    pa.set_defaults(func=cmd_patch)
+    pa.set_defaults(func=cmd_patch, outputs={"plot": IMAGE})

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from railprof_ros.cli._output import DIR
+
 
 def cmd_bag_info(args) -> int:
     from railprof_ros.bags import bag_info, format_info
@@ -55,7 +57,7 @@ def add_parsers(sub) -> None:
     bm = bsub.add_parser("make-sample", help="regenerate the sample campaign bags (MCAP and sqlite3)")
     bm.add_argument("--out", default="bags", help="directory to write sample_campaign[_sqlite3] into")
     bm.add_argument("--seed", type=int, default=7)
-    bm.set_defaults(func=cmd_bag_make_sample)
+    bm.set_defaults(func=cmd_bag_make_sample, outputs={"out": DIR})
     rp = sub.add_parser("replay", help="republish a bag onto the live topics with its timing and QoS")
     rp.add_argument("bag")
     rp.add_argument("--rate", type=float, default=1.0, help="speed factor (0: as fast as possible)")

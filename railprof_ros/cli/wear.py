@@ -9,6 +9,7 @@ from dataclasses import fields
 from railprof_core.wear.interval import MaintenanceLimits
 
 from railprof_ros.cli._curve import add_curve_arguments
+from railprof_ros.cli._output import DIR, IMAGE
 
 LIMIT_OPTIONS = tuple(f.name for f in fields(MaintenanceLimits) if f.name not in ("conicity_band", "rrd_target")) \
     + ("conicity_max",)
@@ -102,4 +103,4 @@ def add_parsers(sub) -> None:
     we.add_argument("--plot", help="write a PNG: wear bands, lateral distributions, worn area")
     we.add_argument("--save", help="directory for the checkpoint (after every step), wear.json, worn_high/low.csv")
     we.add_argument("--resume", help="resume (or extend) the run checkpointed in this directory")
-    we.set_defaults(func=cmd_wear)
+    we.set_defaults(func=cmd_wear, outputs={"plot": IMAGE, "save": DIR})
