@@ -34,6 +34,10 @@ from .polach import PolachParameters, polach
 
 MAX_CREEPAGE = 0.1
 """Largest longitudinal or lateral creepage accepted (beyond it the wheel slides, not rolls)."""
+SEMI_AXIS_RANGE_MM = (0.01, 100.0)
+"""Semi-axes of a given ellipse (mm; wheel–rail patches are 1–20 mm)."""
+NORMAL_FORCE_RANGE_N = (1e-3, 1e7)
+"""Normal force of a given patch (N; a wheel carries 30–200 kN)."""
 TANGENTIAL = ("fastsim", "kalker", "she", "polach")
 DEFAULT_MATERIAL = {"archard": "R260", "tgamma-u75v": "U75V", "tgamma-usfd": "R260"}
 """Worn rail steel per wear law: R260 (ex UIC 900A, the USFD rail), U75V for its own function."""
@@ -159,6 +163,9 @@ def analyse_patch(
                              f"{MAX_CREEPAGE:g}] (rolling contact saturates near 0.01)")
     if not 0.0 < mu <= 1.0:
         raise ParameterError(f"friction coefficient {mu!r} must be in (0, 1] (dry steel on steel: 0.3–0.6)")
+    if not (1e6 <= g_pa <= 1e12 and 0.0 <= nu < 0.5):
+        raise ParameterError(f"shear modulus {g_pa!r} Pa and Poisson's ratio {nu!r}: need G in [1e6, 1e12] Pa "
+                             "and 0 <= nu < 0.5 (steel: 82e9 Pa, 0.28)")
     if not (math.isfinite(speed_kmh) and speed_kmh > 0.0):
         raise ParameterError("the speed must be positive (km/h)")
     mat = material(worn_material or DEFAULT_MATERIAL[wear])
@@ -179,12 +186,13 @@ def analyse_patch(
             raise ParameterError("a given ellipse needs --a-mm, --b-mm and --fn-n")
         if model != "hertz":
             raise ParameterError("a given ellipse is Hertzian; the Kik–Piotrowski model needs profiles or curvatures")
-        a, b, n = _positive(a_mm, "a (mm)"), _positive(b_mm, "b (mm)"), _positive(fn_n, "the normal force (N)")
+        a, b = (_in_range(v, f"semi-axis {k} (mm)", *SEMI_AXIS_RANGE_MM) for k, v in (("a", a_mm), ("b", b_mm)))
+        n = _in_range(fn_n, "the normal force (N)", *NORMAL_FORCE_RANGE_N)
         contacts = (_tangential_and_wear(a, b, n, 1.5 * n / (math.pi * a * b), _ellipse_approach(a, b, n, g_pa, nu), None, common),)
     else:
         if curvature_a_per_mm is None or curvature_b_per_mm is None or fn_n is None:
             raise ParameterError("Hertz from curvatures needs A, B (1/mm) and --fn-n")
-        n = _positive(fn_n, "the normal force (N)")
+        n = _in_range(fn_n, "the normal force (N)", *NORMAL_FORCE_RANGE_N)
         if model == "hertz":
             h = hertz_contact(curvature_a_per_mm, curvature_b_per_mm, n, g_pa=g_pa, nu=nu)
             contacts = (_from_hertz(h, n, None, common),)
@@ -195,10 +203,11 @@ def analyse_patch(
     return PatchAnalysis(contacts=tuple(contacts), settings=settings)
 
 
-def _positive(v, what: str) -> float:
+def _in_range(v, what: str, lo: float, hi: float) -> float:
+    """``v`` as a float in [lo, hi]: a patch's semi-axes (mm) and load (N) within physical ranges."""
     v = float(v)
-    if not (math.isfinite(v) and v > 0.0):
-        raise ParameterError(f"{what} must be positive and finite; a zero-area or unloaded patch has no solution")
+    if not lo <= v <= hi:
+        raise ParameterError(f"{what} {v:g} must be in [{lo:g}, {hi:g}]; a zero-area or unloaded patch has no solution")
     return v
 
 
@@ -216,8 +225,9 @@ def _wheel_on_rail(wheel, rail, y_mm, load_n, radius, inclination, gauge, flange
         Wheelset(wheel, wheel, flange_back, radius, radius), Track(rail, rail, gauge, inclination),
         np.array([float(y_mm)]),
     )
-    split = split_normal_load(table.contacts_left[0], _positive(load_n, "the wheel load (N)"), wheel, rail, radius,
-                              model=model, g_pa=common["g_pa"], nu=common["nu"])
+    load = _in_range(load_n, "the wheel load (N)", *NORMAL_FORCE_RANGE_N)
+    split = split_normal_load(table.contacts_left[0], load, wheel, rail, radius, model=model, g_pa=common["g_pa"],
+                              nu=common["nu"])
     out = []
     for i, p in enumerate(split.patches):
         if p is None:

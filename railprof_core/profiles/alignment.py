@@ -119,7 +119,7 @@ def align_to_nominal(
     if not lo < hi:
         raise ParameterError(
             f"alignment region {region_mm} mm does not overlap the nominal {nominal.name!r} "
-            f"({nominal.y_mm[0]:.1f} … {nominal.y_mm[-1]:.1f} mm)"
+            f"({nominal.y_mm[0]:.1f} … {nominal.y_mm[-1]:.1f} mm); give a region within it (--align-region Y0,Y1)"
         )
     p = np.asarray(coarse_alignment(measured, nominal) if initial is None else initial, dtype=float)
     selected = None
@@ -134,8 +134,8 @@ def align_to_nominal(
             raise ProfileError(
                 f"only {n} points of {measured.name!r} lie in the alignment region {lo:.1f} … {hi:.1f} mm "
                 f"(nominal y) at the current position; the measured profile ({measured.y_mm[0]:.1f} … "
-                f"{measured.y_mm[-1]:.1f} mm) does not cover it. Give region_mm on the part it covers, "
-                "or a better initial position"
+                f"{measured.y_mm[-1]:.1f} mm) does not cover it. Give an unworn part it covers as the region "
+                "(railprof profile show --align-region Y0,Y1; region_mm of align_to_nominal), or a better initial position"
             )
         y_fit, z_fit = measured.y_mm[inside], measured.z_mm[inside]
         distances = lambda q: _distance(nominal, *_move(y_fit, z_fit, q))  # noqa: E731
