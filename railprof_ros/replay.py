@@ -17,8 +17,13 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
+from railprof_core.errors import RailprofError
 from railprof_ros.bags import MEASUREMENT_QOS, bag_messages
 from railprof_ros.convert import MessageError, RclpyBuilder
+
+
+class NotAcknowledged(RailprofError):
+    """A replay ended with messages no subscriber acknowledged."""
 
 
 def qos_from_bag(q) -> QoSProfile:
@@ -50,6 +55,8 @@ class ReplayResult:
     wall_s: float           # from the first publication to the last acknowledgement
     all_acked: bool
     started: float          # time.monotonic() of the first publication
+    unacked: int = 0        # messages on topics without a subscriber or not acknowledged in time
+    unacked_topics: tuple[str, ...] = ()
 
 
 def replay(node: Node, bag: str | Path, *, rate: float = 1.0, topics: list[str] | None = None,
@@ -80,12 +87,14 @@ def replay(node: Node, bag: str | Path, *, rate: float = 1.0, topics: list[str] 
         pubs[m.topic].publish(m.data)
         counts[m.topic] = counts.get(m.topic, 0) + 1
     ack_deadline = time.monotonic() + ack_timeout_s
-    acked = all(p.wait_for_all_acked(Duration(seconds=max(ack_deadline - time.monotonic(), 0.0)))
-                for p in pubs.values())
+    # a publisher without subscribers is "all acked" to DDS: nobody received those messages
+    missing = tuple(topic for topic, p in pubs.items() if p.get_subscription_count() == 0 or not p.wait_for_all_acked(
+        Duration(seconds=max(ack_deadline - time.monotonic(), 0.0))))
     wall = time.monotonic() - t0
     for p in pubs.values():
         node.destroy_publisher(p)
-    return ReplayResult(len(msgs), counts, wall, acked, t0)
+    unacked = sum(counts.get(t, 0) for t in missing)
+    return ReplayResult(len(msgs), counts, wall, not missing, t0, unacked, missing)
 
 
 def main_replay(bag: str, rate: float = 1.0, topics: list[str] | None = None,

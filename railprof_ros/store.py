@@ -184,18 +184,16 @@ def _ownership(conn: sqlite3.Connection) -> str:
     return "empty" if app == 0 and schema_version(conn) == 0 and not tables else "foreign"
 
 
-def check_ownership(conn: sqlite3.Connection, path: Path, existed: bool) -> None:
+def check_ownership(conn: sqlite3.Connection, path: Path, existed: bool, wait_s: float = 2.0) -> None:
     """Refuse (:class:`StoreError` naming the file) to go on with a file railprof did not create: a
-    store must carry :data:`APPLICATION_ID` or be new. An existing empty file is looked at again
-    under a write lock, so a store another process is creating right now is not mistaken for one."""
+    store must carry :data:`APPLICATION_ID` or be new. An existing empty file is looked at again for
+    ``wait_s``, so a store another process is creating right now is not mistaken for a foreign one."""
+    deadline = time.monotonic() + wait_s
     try:
         state = _ownership(conn)
-        if state == "empty" and existed:
-            conn.execute("BEGIN IMMEDIATE")
-            try:
-                state = _ownership(conn)
-            finally:
-                conn.execute("ROLLBACK")
+        while state == "empty" and existed and time.monotonic() < deadline:
+            time.sleep(0.05)
+            state = _ownership(conn)
     except sqlite3.DatabaseError as exc:
         raise StoreError(f"{path} is not a railprof campaign store ({exc}); give the path of a store "
                          "railprof wrote, or a new file name") from None

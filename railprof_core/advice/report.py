@@ -172,12 +172,51 @@ FIGURES = (("profiles", plot_profiles), ("removal", plot_removal), ("rrd", plot_
            ("wear", plot_wear))
 
 
+def figure_stem(section_id: str) -> str:
+    """The start of a section's figure file names: the id itself when it has only letters, digits,
+    ``-`` and ``_``; else with the others replaced by ``_`` and a hash of the id after a ``.`` (which
+    no plain id contains), so that no two ids share names (``S1/R300``: ``S1_R300.<hash>``)."""
+    import hashlib
+
+    safe = "".join(ch if ch.isascii() and (ch.isalnum() or ch in "-_") else "_" for ch in section_id)
+    return safe if safe == section_id else f"{safe}.{hashlib.sha256(section_id.encode()).hexdigest()[:10]}"
+
+
+def plot_hindcast(h, path: Path) -> Path:
+    """A :class:`~railprof_core.advice.hindcast.Hindcast`: per rail the earlier and the later
+    measurement and the calibrated prediction (top), and their changes normal to the earlier
+    profile (bottom, mm): measured and calibrated."""
+    from ..wear.calibration import normal_change_mm
+    from ..wear.update import arc_resample
+
+    fig, axes = plt.subplots(2, 2, figsize=(12, 6.5), constrained_layout=True, sharex=True)
+    for k, (role, r) in enumerate(h.rails.items()):
+        top, bottom = axes[0, k], axes[1, k]
+        for prof, label, style in ((r.earlier, f"measured {h.from_campaign}", dict(color="0.5")),
+                                   (r.later, f"measured {h.to_campaign}", dict(color="tab:blue")),
+                                   (r.predicted, f"predicted, calibrated ×{r.calibration.factor:.3g}",
+                                    dict(color="tab:red", ls="--"))):
+            top.plot(prof.y_mm, prof.z_mm, lw=1.0, label=label, **style)
+        top.set(xlim=(-45, 40), ylim=(12, -1.5), ylabel="z (mm, down)",
+                title=f"{role} rail ({r.side}): {h.mgt:.2f} MGT in {h.days:.0f} days")
+        arc = arc_resample(r.earlier)
+        bottom.plot(arc.y_mm, normal_change_mm(arc, r.later), color="tab:blue", lw=1.0, label="measured change")
+        bottom.plot(arc.y_mm, normal_change_mm(arc, r.predicted), color="tab:red", ls="--", lw=1.0,
+                    label="calibrated prediction")
+        bottom.axvspan(*r.calibration.band_mm, color="0.5", alpha=0.1, label="worn band (fit)")
+        bottom.set(xlabel="y (mm, to the field side)", ylabel="wear normal to the surface (mm)")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.suptitle(f"{h.section_id}: hindcast {h.from_campaign} → {h.to_campaign}", fontsize=10)
+    return _save(fig, path)
+
+
 def write_figures(a: SectionAdvice, out: Path) -> dict[str, Path]:
-    """The PNGs of an analysed section, named ``<section>_<figure>.png``."""
+    """The PNGs of an analysed section, named ``<figure_stem>_<figure>.png``."""
     if a.diagnosis is None:
         return {}
-    safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in a.section_id)
-    return {name: fn(a, out / f"{safe}_{name}.png") for name, fn in FIGURES}
+    return {name: fn(a, out / f"{figure_stem(a.section_id)}_{name}.png") for name, fn in FIGURES}
 
 
 # --------------------------------------------------------------------------------------------------

@@ -28,11 +28,15 @@ def cmd_replay(args) -> int:
     from railprof_ros import env
 
     env.require_ros()
-    from railprof_ros.replay import main_replay
+    from railprof_ros.replay import NotAcknowledged, main_replay
 
     res = main_replay(args.bag, args.rate, args.topics, args.wait_subscribers)
     print(json.dumps({"published": res.published, "per_topic": res.per_topic, "wall_s": round(res.wall_s, 3),
-                      "all_acked": res.all_acked}))
+                      "all_acked": res.all_acked, "unacked": res.unacked}))
+    if res.unacked:
+        raise NotAcknowledged(f"{res.unacked} of {res.published} messages were not acknowledged (on "
+                              f"{', '.join(res.unacked_topics)}: no subscriber, or no ack within 10 s); is "
+                              "`railprof nodes` running on this host?")
     return 0
 
 

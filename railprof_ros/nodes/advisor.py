@@ -82,12 +82,16 @@ class Advisor(Node):
         return res
 
     def campaign(self, req) -> Campaign:
-        """The request's inputs, the store's where the request leaves them empty."""
-        base = cv.campaign_from_store(self.store, req.section_id)
-        sections = {s.section_id: s for s in base.sections}
+        """The request's inputs, the store's where the request leaves them empty. An inline
+        SectionInfo is stored first (the latest SectionInfo wins), so the results stored after the
+        analysis have their section."""
         if req.section.section_id:
             s = cv.section_from_msg(req.section)
-            sections[s.section_id] = s
+            if s.section_id != req.section_id:
+                raise cv.MessageError(f"the request's section is {s.section_id!r}, not section_id {req.section_id!r}")
+            self.store.put_section(s)
+        base = cv.campaign_from_store(self.store, req.section_id)
+        sections = {s.section_id: s for s in base.sections}
         rails = [cv.rail_from_msg(m, sections).value for m in req.rail_profiles] or list(base.rails)
         wheels = [cv.wheel_from_msg(w).value for w in req.wheels] or list(base.wheels)
         irr = [cv.irregularity_from_msg(g, sections) for g in req.irregularities] or list(base.irregularities)

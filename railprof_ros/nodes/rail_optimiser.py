@@ -76,6 +76,9 @@ class RailOptimiser(Node):
 
     def optimise(self, req):
         section = cv.section_from_msg(req.section)
+        if section.radius_m == 0.0:
+            raise cv.MessageError(f"section {section.section_id!r}: radius_m is 0; optimise_rail_profile designs a "
+                                  "curve's high and low rail: give the signed radius (|R| >= 50 m, > 0 curving left)")
         sections = {section.section_id: section}
         rails = {Side.LEFT: cv.rail_from_msg(req.rail_left, sections, slot=Side.LEFT).value,
                  Side.RIGHT: cv.rail_from_msg(req.rail_right, sections, slot=Side.RIGHT).value}

@@ -20,6 +20,7 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
 from railprof_core.advice.diagnose import fleet_of
+from railprof_core.budget import PASSES
 from railprof_core.campaign import Campaign, RailMeasurement
 from railprof_core.errors import RailprofError
 from railprof_core.frames import Side
@@ -94,6 +95,7 @@ class WearPredictor(Node):
                  Side.RIGHT: cv.rail_from_msg(req.rail_right, sections, slot=Side.RIGHT).value}
         if not (math.isfinite(req.total_passes) and req.total_passes > 0):
             raise cv.MessageError(f"total_passes must be > 0, got {req.total_passes}")
+        PASSES.check(req.total_passes, "total_passes", "ask for fewer passes")
         if not 0 < req.steps <= MAX_STEPS:
             raise cv.MessageError(f"steps must be 1 .. {MAX_STEPS}, got {req.steps}")
         if req.wear_model not in ("", *MODELS):

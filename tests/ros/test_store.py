@@ -200,6 +200,25 @@ def test_new_store_carries_the_application_id_and_reopens(tmp_path):
         assert s.migrated == [] and s.section("C-017") is not None
 
 
+def test_a_store_being_created_is_not_taken_for_a_foreign_file(tmp_path):
+    path = tmp_path / "new.sqlite3"
+    errors, barrier = [], threading.Barrier(6)
+
+    def opener():
+        barrier.wait()
+        try:
+            CampaignStore(path).close()
+        except StoreError as exc:  # pragma: no cover - the race this guards against
+            errors.append(exc)
+
+    threads = [threading.Thread(target=opener) for _ in range(6)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+
+
 def test_directory_is_refused(tmp_path):
     with pytest.raises(StoreError, match="is a directory"):
         CampaignStore(tmp_path)
