@@ -54,8 +54,12 @@ def test_segfault_speed_is_refused_with_the_range():
     (["simulate", *CURVE, "--speed-kmh", "1e5"], "outside the model's range (0, 150] m/s"),
     (["simulate", *CURVE, "--dt", "1e-9"], "exceed the cap of 2e+07; use a larger time step or a shorter route, "
                                            "or set RAILPROF_MAX_TIME_STEPS to lift the cap"),
+    (["simulate", *CURVE, "--curve-length", "1e9"], "segment length 1000000000.0 m must be in (0, 20000] m"),
+    (["simulate", *CURVE, "--speed-kmh", "0"], "speed 0 m/s (0 km/h) is outside the model's range"),
+    (["optimise-wheel", "--pop-size", "100000", "--generations", "100000"], "RAILPROF_MAX_EVALUATIONS"),
+    ([*OPTIMISE, "--max-evaluations", "1000000000"], "RAILPROF_MAX_EVALUATIONS"),
     (["contact", "--wheel", "S1002", "--rail", "60E1", "--dy", "1e-6"], "RAILPROF_MAX_DISPLACEMENTS"),
-    (["contact", "--wheel", "S1002", "--rail", "60E1", "--y-max", "1e9"], "<= 40 mm"),
+    (["contact", "--wheel", "S1002", "--rail", "60E1", "--y-max", "1e9"], "<= 100 mm"),
     ([*OPTIMISE, "--dy", "1e-6"], "RAILPROF_MAX_DISPLACEMENTS"),
     ([*WEAR, "--steps", "1000000000"], "RAILPROF_MAX_WEAR_STEPS"),
     ([*WEAR, "--passes-per-step", "1e15"], "RAILPROF_MAX_PASSES"),

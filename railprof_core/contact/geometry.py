@@ -194,8 +194,9 @@ class ContactTable:
         return rows
 
 
-MAX_DISPLACEMENT_MM = 40.0
-"""Largest lateral wheelset displacement of a contact sweep (mm): flange contact comes at about 10 mm."""
+MAX_DISPLACEMENT_MM = 100.0
+"""Largest lateral wheelset displacement of a contact sweep (mm): flange contact comes at about 10 mm,
+and beyond about 80 mm the wheel has left a rail head."""
 
 
 def displacement_grid(y_max_mm: float = 20.0, dy_mm: float = 0.1) -> np.ndarray:

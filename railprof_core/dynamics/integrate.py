@@ -22,7 +22,7 @@ from ..budget import RECORD_VALUES, TIME_STEPS
 from ..contact.hertz import G_STEEL_PA
 from ..errors import DynamicsError
 from . import _kernels as K
-from .model import Model, contact_record_buffer, kernel_inputs, state_derivative, static_state
+from .model import Model, check_speed, contact_record_buffer, kernel_inputs, state_derivative, static_state
 from .track import Irregularities, Route, sample_route
 from .vehicle import GRAVITY_M_S2
 
@@ -296,6 +296,9 @@ def simulate(
     travel = route.length_m - (x_max - x_min) if distance_m is None else distance_m
     if not travel > 0.0:
         raise DynamicsError(f"the route ({route.length_m:g} m) is shorter than the vehicle ({x_max - x_min:g} m)")
+    check_speed(speed_m_s)
+    TIME_STEPS.check(travel / speed_m_s / settings.dt_s, f"a {travel:g} m run at {speed_m_s:g} m/s by "
+                     f"{settings.dt_s:g} s", "use a larger time step or a shorter route")
     if irregularities is not None:
         irregularities = irregularities.faded_in(s_start + x_max, settings.irregularity_fade_m)
     inputs = _kernel_setup(model, route, speed_m_s, irregularities, settings, s_start, s_start + travel)
@@ -303,8 +306,6 @@ def simulate(
     if x.shape != (2 * model.n_dof,):
         raise DynamicsError(f"initial state has shape {x.shape}, expected ({2 * model.n_dof},)")
     h = settings.dt_s
-    TIME_STEPS.check(travel / speed_m_s / h, f"a {travel:g} m run at {speed_m_s:g} m/s by {h:g} s",
-                     "use a larger time step or a shorter route")
     n_steps = int(math.ceil(travel / speed_m_s / h))
     rec_every = max(1, int(round(settings.record_step_m / (speed_m_s * h))))
     n_rec = n_steps // rec_every + 1

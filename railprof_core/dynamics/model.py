@@ -196,15 +196,20 @@ MAX_SPEED_M_S = 150.0
 contact tables and the route sampling are not meant for more."""
 
 
+def check_speed(speed_m_s: float) -> None:
+    """Raise :class:`DynamicsError` unless 0 < speed <= :data:`MAX_SPEED_M_S` (m/s)."""
+    if not 0.0 < speed_m_s <= MAX_SPEED_M_S:
+        raise DynamicsError(f"speed {speed_m_s:g} m/s ({3.6 * speed_m_s:g} km/h) is outside the model's range "
+                            f"(0, {MAX_SPEED_M_S:g}] m/s, i.e. up to {3.6 * MAX_SPEED_M_S:g} km/h")
+
+
 def kernel_inputs(model: Model, geometry: RouteGeometry, irregularity_table: np.ndarray, irr_s0_m: float,
                   irr_ds_m: float, speed_m_s: float, s_start_m: float, mu: float, creep_mode: int,
                   fastsim_grid: tuple[int, int], shear_modulus_pa: float,
                   contact_damping_ns_per_m: float = 0.0) -> KernelInputs:
     """Pack the model, route, irregularities and constants for the kernels (vehicle reference at
     chainage ``s_start_m`` at t = 0)."""
-    if not 0.0 < speed_m_s <= MAX_SPEED_M_S:
-        raise DynamicsError(f"speed {speed_m_s:g} m/s ({3.6 * speed_m_s:g} km/h) is outside the model's range "
-                            f"(0, {MAX_SPEED_M_S:g}] m/s, i.e. up to {3.6 * MAX_SPEED_M_S:g} km/h")
+    check_speed(speed_m_s)
     t = as_chainage_table(model.table)
     consts = np.zeros(K.NK)
     consts[K.K_G] = GRAVITY_M_S2

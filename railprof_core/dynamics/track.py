@@ -27,6 +27,8 @@ from ..errors import DynamicsError, ParameterError
 RAIL_SPAN_M = 1.5
 """Lateral distance of the two rails' running circles used for cant (2b, standard gauge)."""
 ROUTE_STEP_M = 0.1
+MAX_SEGMENT_LENGTH_M = 20_000.0
+"""Longest route segment (m): a curve and its transitions are at most a few kilometres long."""
 """Chainage step of the sampled route geometry."""
 
 _KINDS = ("tangent", "transition", "curve")
@@ -45,8 +47,8 @@ class Segment:
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
             raise ParameterError(f"segment kind {self.kind!r}; use one of {', '.join(_KINDS)}")
-        if not (math.isfinite(self.length_m) and self.length_m > 0.0):
-            raise ParameterError(f"segment length {self.length_m!r} m must be positive")
+        if not 0.0 < self.length_m <= MAX_SEGMENT_LENGTH_M:
+            raise ParameterError(f"segment length {self.length_m!r} m must be in (0, {MAX_SEGMENT_LENGTH_M:g}] m")
         if self.kind == "curve":
             if not (math.isfinite(self.radius_m) and abs(self.radius_m) >= 50.0):
                 raise ParameterError(f"curve radius {self.radius_m!r} m: give |R| >= 50 m (sign: + left-hand)")

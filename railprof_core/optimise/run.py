@@ -27,7 +27,8 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from ..budget import DISPLACEMENTS
+from ..budget import DISPLACEMENTS, EVALUATIONS
+from ..contact.diagnostics import flange_limits
 from ..contact.geometry import Track, Wheelset
 from ..dynamics.track import balance_speed_m_s
 from ..dynamics.vehicle import vehicle_preset
@@ -380,7 +381,7 @@ def optimise_rail_pair(
     control_points: int = 8, method: str = "mars", max_removal_mm: float = 1.0,
     depth_per_pass_mm: float = 0.2, seed: int = 1, max_evaluations: int | None = None,
     grind: str = "both", low_region_mm: tuple[float, float] = DEFAULT_LOW_REGION_MM,
-    high_region_mm: tuple[float, float] = DEFAULT_HIGH_REGION_MM, y_max_mm: float = 20.0, dy_mm: float = 0.25,
+    high_region_mm: tuple[float, float] = DEFAULT_HIGH_REGION_MM, y_max_mm: float | None = None, dy_mm: float = 0.25,
     smooth_weight: float = DEFAULT_SMOOTH_WEIGHT, max_tread_jump_mm: float | None = None,
     flange_back_mm: float = NOMINAL_FLANGE_BACK_MM, wheel_radius_mm: float = 460.0,
     gauge_mm: float = NOMINAL_GAUGE_MM, inclination: float = 1.0 / 40.0, nsga_objectives: str = "removal",
@@ -392,7 +393,10 @@ def optimise_rail_pair(
     ``target``: see :func:`resolve_target`. ``grind``: ``both``, ``low`` or ``high`` rail designed
     (regions in the profile frame, mm, cut to each rail's extent by :func:`fit_region_mm`; the
     region used is reported per rail). Displacements 0…``y_max_mm`` in steps of ``dy_mm`` towards
-    the high rail. ``max_tread_jump_mm`` adds the constraint on the tread contact jump (mm).
+    the high rail; by default up to the flange-climb limit of the wheels on the measured rails
+    (:func:`~railprof_core.contact.diagnostics.flange_limits`: 9 mm for a measured S1002-class wheel
+    at 1360 mm flange back on 60E1, 12.5 mm for LM at 1353 mm on CHN60), not past it, and for a
+    ``regions`` target at least 4 steps into its flange region (beyond 9 mm). ``max_tread_jump_mm`` adds the constraint on the tread contact jump (mm).
     ``max_evaluations`` defaults per method (:data:`DEFAULT_MAX_EVALUATIONS`). ``progress`` is
     called with a :class:`Progress` after every evaluation and every solver iteration.
     ``nsga_objectives`` (NSGA-II): the Δr objective against the ``removal`` (removed area) or the
@@ -410,6 +414,13 @@ def optimise_rail_pair(
     if not (math.isfinite(cant_mm) and 0.0 <= cant_mm <= 200.0):
         raise ParameterError(f"cant {cant_mm!r} mm must be between 0 and 200 mm")
     check_depth_per_pass(depth_per_pass_mm)
+    high = high_side(radius_m)
+    wheelset = Wheelset(wheel_left, wheel_right, flange_back_mm, wheel_radius_mm, wheel_radius_mm)
+    left, right = (rail_high, rail_low) if high is Side.LEFT else (rail_low, rail_high)
+    track = Track(left, right, gauge_mm, inclination)
+    if y_max_mm is None:  # a regions target's flange rise starts beyond its curving region
+        floor = REGION_BREAKS_MM[1] + 4.0 * dy_mm if target.startswith("regions") else 0.0
+        y_max_mm = max(flange_limits(wheelset, track, high).climb_mm, floor)
     if not (math.isfinite(y_max_mm) and math.isfinite(dy_mm) and 0.0 < dy_mm and 2.0 * dy_mm <= y_max_mm <= 40.0):
         raise ParameterError(f"displacements 0…{y_max_mm!r} mm in steps of {dy_mm!r} mm: "
                              "need 0 < 2·step <= max <= 40 mm")
@@ -420,11 +431,8 @@ def optimise_rail_pair(
     budget = DEFAULT_MAX_EVALUATIONS[method] if max_evaluations is None else int(max_evaluations)
     if budget < 2:
         raise ParameterError(f"max evaluations must be at least 2, got {budget}")
+    EVALUATIONS.check(budget, f"{method} with --max-evaluations {budget}", "give a smaller --max-evaluations")
     y = np.round(np.arange(0.0, y_max_mm + 1e-9, dy_mm), 10)
-    high = high_side(radius_m)
-    wheelset = Wheelset(wheel_left, wheel_right, flange_back_mm, wheel_radius_mm, wheel_radius_mm)
-    left, right = (rail_high, rail_low) if high is Side.LEFT else (rail_low, rail_high)
-    track = Track(left, right, gauge_mm, inclination)
     tgt = resolve_target(target, wheelset, track, y, high)
     low = (RailDesignRegion(*fit_region_mm(rail_low, low_region_mm, "low"), control_points)
            if grind in ("both", "low") else None)
@@ -451,7 +459,7 @@ def optimise_rail_pair(
               "max_removal_mm": max_removal_mm, "depth_per_pass_mm": depth_per_pass_mm,
               "smooth_weight": smooth_weight, "max_tread_jump_mm": max_tread_jump_mm,
               "flange_back_mm": flange_back_mm, "wheel_radius_mm": wheel_radius_mm, "gauge_mm": gauge_mm,
-              "inclination": inclination}
+              "inclination": inclination, "y_max_mm": float(y_max_mm)}
     if curving is not None:
         inputs.update(nsga_objectives=nsga_objectives, speed_kmh=curving.speed_kmh, vehicle=vehicle)
     return OptimisationRun(method, seed, float(radius_m), float(cant_mm), problem, result, before, after, pareto,

@@ -16,6 +16,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..budget import EVALUATIONS
 from ..errors import ContactError, DynamicsError, OptimisationError, ParameterError
 from ..profiles import Profile, ProfileKind
 from ..profiles.standard import standard_profile
@@ -157,6 +158,7 @@ def optimise_wheel(wheel: Profile | None = None, rail: Profile | None = None, ca
         raise ParameterError(f"limits {limits!r}: use published or relative")
     if pop_size < 2 or n_gen < 1:
         raise ParameterError(f"NSGA-II needs a population of at least 2 and 1 generation, got {pop_size} × {n_gen}")
+    EVALUATIONS.check(pop_size * n_gen, f"NSGA-II {pop_size} × {n_gen}", "use a smaller population or fewer generations")
     if not (0.0 <= crossover_prob <= 1.0 and 0.0 <= mutation_prob <= 1.0):
         raise ParameterError("crossover and mutation probabilities must lie in [0, 1]")
     wheel = standard_profile("cone-1/20") if wheel is None else wheel
