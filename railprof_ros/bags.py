@@ -154,8 +154,8 @@ def read_campaign(path: str | Path, *, strict: bool = True) -> Campaign:
         return out
 
     sections = {s.section_id: s for s in each(TOPICS["section_info"][1], cv.section_from_msg)}
-    rails = each(cv.RAIL, lambda m: cv.rail_from_msg(m, sections, source=str(path)).value)
-    wheels = each(cv.WHEEL, lambda m: cv.wheel_from_msg(m, source=str(path)).value)
+    rails = each(cv.RAIL, lambda m: cv.rail_from_msg(m, sections, source=str(path), dropouts=True).value)
+    wheels = each(cv.WHEEL, lambda m: cv.wheel_from_msg(m, source=str(path), dropouts=True).value)
     irr = each(TOPICS["track_irregularity"][1], lambda m: cv.irregularity_from_msg(m, sections))
     return Campaign(tuple(sections.values()), tuple(rails), tuple(wheels), tuple(irr), name=Path(path).name,
                     meta={"source": str(path), "rejected": rejected})

@@ -31,7 +31,7 @@ from railprof_core.contact.diagnostics import ContactDiagnosis
 from railprof_core.errors import RailprofError
 from railprof_core.frames import Side
 from railprof_core.profiles import CleaningReport, Profile, ProfileKind, clean_profile
-from railprof_core.profiles.cleaning import check_lateral_extent
+from railprof_core.profiles.cleaning import check_kind_shape, check_lateral_extent
 from railprof_ros import store as st
 
 #: Largest number of points accepted for one wheel or rail profile (a MiniProf gives ~1,000,
@@ -139,11 +139,16 @@ def _points(msg, label: str, kind: ProfileKind, *, allow_nonfinite: bool) -> tup
                            "at least 4 (y, z) points")
     if y.size != z.size:
         raise MessageError(f"{label}: y_mm has {y.size} points but z_mm {z.size}; they must pair up")
-    bad = ~(np.isfinite(y) & np.isfinite(z))
+    for name, values, allowed in (("y_mm", y, False), ("z_mm", z, allow_nonfinite)):
+        nonfinite = np.flatnonzero(~np.isfinite(values))
+        if nonfinite.size and not allowed:
+            i = int(nonfinite[0])
+            why = ("a lateral position must always be finite" if name == "y_mm" else
+                   "only a RAW profile on a profile topic may carry laser dropouts (NaN z)")
+            raise MessageError(f"{label}: {name}[{i}] is {values[i]} ({nonfinite.size} of {values.size} points "
+                               f"NaN or inf); {why}")
+    bad = ~np.isfinite(z)
     if bad.any():
-        if not allow_nonfinite:
-            raise MessageError(f"{label}: {int(bad.sum())} of {y.size} points are NaN or inf; "
-                               "send finite points (or the RAW stage, which is cleaned)")
         if bad.mean() > MAX_NONFINITE_FRACTION:
             raise MessageError(f"{label}: {int(bad.sum())} of {y.size} points are NaN or inf (more "
                                f"than {MAX_NONFINITE_FRACTION:.0%}); the scan is unusable")
@@ -160,13 +165,23 @@ def check_frame(y: np.ndarray, z: np.ndarray, kind: ProfileKind, label: str) -> 
 
     A rail head has its crown (smallest z) near y = 0 and falls away (z grows) towards both
     ends; a wheel's flange (y < -20 mm) lies below its tread (larger z). A profile in the track
-    frame (z up) or mirrored fails these tests.
+    frame (z up) or mirrored fails these tests, and one of the other kind
+    :func:`~railprof_core.profiles.cleaning.check_kind_shape` (a rail head has no flange).
     """
     hint = "give points in the profile frame of docs/frames.md (y towards the field side, z positive DOWN, mm)"
     if y.size < 4:
         return
     order = np.argsort(y)
     y, z = y[order], z[order]
+    other = ProfileKind.WHEEL if kind is ProfileKind.RAIL else ProfileKind.RAIL
+    try:
+        check_kind_shape(y, z, other, label)
+    except RailprofError:
+        pass
+    else:  # the shape of the other kind (a rail on the wheel topic, or the reverse)
+        raise MessageError(f"{label}: not a {kind.value} profile: the points have the shape of a {other.value} "
+                           f"profile ({'a flange' if other is ProfileKind.WHEEL else 'a rail head, no flange'}); "
+                           f"send it as a {other.value} profile")
     if kind is ProfileKind.RAIL:
         i = int(np.argmin(z))
         if not (z[0] > z[i] + 1.0 and z[-1] > z[i] + 1.0):
@@ -184,6 +199,10 @@ def check_frame(y: np.ndarray, z: np.ndarray, kind: ProfileKind, label: str) -> 
         if not (y[0] < 0.0 < y[-1]):
             raise MessageError(f"{label}: y spans {y[0]:.1f} .. {y[-1]:.1f} mm and misses the rolling "
                                f"circle at y = 0 (flange back at -70 mm); {hint}")
+    try:
+        check_kind_shape(y, z, kind, label)  # a rail on the wheel topic, or the reverse
+    except RailprofError as exc:
+        raise MessageError(str(exc)) from None
 
 
 def _finite(value: float, name: str, label: str) -> float:
@@ -206,9 +225,9 @@ def _side(msg, label: str, slot: Side | None = None) -> Side:
 
 
 def _profile(msg, kind: ProfileKind, label: str, side: Side, source: str,
-             clean: bool | None = None) -> tuple[Profile, CleaningReport | None]:
+             clean: bool | None = None, dropouts: bool = False) -> tuple[Profile, CleaningReport | None]:
     raw = getattr(msg, "stage", RAW) == RAW if clean is None else clean
-    y, z = _points(msg, label, kind, allow_nonfinite=raw)
+    y, z = _points(msg, label, kind, allow_nonfinite=raw and dropouts)
     meta = {"nominal_profile": msg.nominal_profile, "stage": int(getattr(msg, "stage", RAW))}
     name = msg.measurement_id or msg.nominal_profile
     try:
@@ -227,13 +246,23 @@ class Converted:
     report: CleaningReport | None = None
 
 
+def dropout_note(conv: Converted) -> str:
+    """What the MeasurementAck of a stored profile says about its laser dropouts ("" if none)."""
+    n = conv.report.nonfinite_removed if conv.report is not None else 0
+    return f"{n} laser dropout(s) (NaN z) dropped" if n else ""
+
+
 def rail_from_msg(msg, sections: dict[str, Section] | None = None, *, clean: bool | None = None,
-                  source: str = "ros", slot: Side | None = None) -> Converted:
+                  source: str = "ros", slot: Side | None = None, dropouts: bool = False) -> Converted:
     """RailProfile -> :class:`RailMeasurement` (``Converted.value``).
 
     ``sections``: the known sections; a profile of another section is refused. ``clean``: force
     or skip cleaning (default: clean RAW-stage profiles only). ``slot``: the side the profile was
     given for in a service request (ids may then be empty, an unset side means ``slot``).
+    ``dropouts``: a measurement from a profile topic or bag, whose RAW points may have NaN z (laser
+    dropouts, up to :data:`MAX_NONFINITE_FRACTION`; dropped, counted in the cleaning report and by
+    :func:`dropout_note`); otherwise (service requests) any non-finite y or z is refused, naming the
+    field and index. A non-finite y is always refused.
     """
     label = f"rail profile {msg.measurement_id!r}" if msg.measurement_id else f"{slot.value if slot else ''} rail profile"
     if not msg.measurement_id and slot is None:
@@ -249,15 +278,16 @@ def rail_from_msg(msg, sections: dict[str, Section] | None = None, *, clean: boo
     inc = _finite(msg.inclination, "inclination", label)
     if not 0.0 <= inc <= 0.1:
         raise MessageError(f"{label}: inclination {inc:g} is outside 0 .. 0.1 (tangent; 1:40 = 0.025)")
-    profile, report = _profile(msg, ProfileKind.RAIL, label, side, source, clean)
+    profile, report = _profile(msg, ProfileKind.RAIL, label, side, source, clean, dropouts)
     profile = profile.replace(meta={**profile.meta, "inclination": inc, "role": int(msg.role)})
     return Converted(RailMeasurement(msg.measurement_id, msg.section_id, chainage, side, profile,
                                      stamp_s(msg), msg.device), report)
 
 
-def wheel_from_msg(msg, *, clean: bool | None = None, source: str = "ros", slot: Side | None = None) -> Converted:
+def wheel_from_msg(msg, *, clean: bool | None = None, source: str = "ros", slot: Side | None = None,
+                   dropouts: bool = False) -> Converted:
     """WheelProfile -> :class:`WheelMeasurement` (``Converted.value``); cleaned unless ``clean``
-    is False. ``slot``: as for :func:`rail_from_msg`."""
+    is False. ``slot``, ``dropouts``: as for :func:`rail_from_msg`."""
     label = f"wheel profile {msg.measurement_id!r}" if msg.measurement_id else f"{slot.value if slot else ''} wheel profile"
     if not msg.measurement_id and slot is None:
         raise MessageError("wheel profile without measurement_id; give every measurement a unique id")
@@ -267,7 +297,7 @@ def wheel_from_msg(msg, *, clean: bool | None = None, source: str = "ros", slot:
         hint = " (metres? give mm)" if 0.4 <= d <= 1.4 else ""
         raise MessageError(f"{label}: diameter_mm {d:g} is outside 400 .. 1400 mm{hint}")
     profile, report = _profile(msg, ProfileKind.WHEEL, label, side, source,
-                               True if clean is None else clean)
+                               True if clean is None else clean, dropouts)
     return Converted(WheelMeasurement(msg.measurement_id, msg.vehicle, msg.wheelset, side, profile, d,
                                       stamp_s(msg), _finite(msg.distance_run_km, "distance_run_km", label),
                                       msg.device), report)

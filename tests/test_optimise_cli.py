@@ -77,7 +77,8 @@ def test_json_contract_and_no_metal_added(capsys, worn):
     assert out["method"] == "mars" and out["seed"] == 1
     assert math.isfinite(out["objective"]) and out["rrd_misfit"] >= 0.0
     assert out["max_contact_jump_mm_before"] > 0.0 and out["max_contact_jump_mm_after"] > 0.0
-    assert out["y_mm"][0] == 0.0 and out["y_mm"][-1] == 20.0
+    # displacements up to the flange-climb limit of new LM wheels (1353 mm) on the worn rails, not 20 mm
+    assert out["y_mm"][0] == 0.0 and out["y_mm"][-1] == out["inputs"]["y_max_mm"] and 9.0 < out["y_mm"][-1] < 20.0
     assert len(out["rrd_mm_after"]) == len(out["rrd_mm_before"]) == len(out["rrd_mm_target"]) == len(out["y_mm"])
     assert out["target"]["name"] == "LM/CHN60"
     # R = +650 m curves to the left: the right rail is the high rail (Section.role)

@@ -325,8 +325,8 @@ def test_cleaning_report_counts_what_each_reader_step_removed(name, n_file, remo
 def test_simpack_points_outside_bound_y_are_counted(tmp_path):
     text = (REF / "manchester" / "MBench_S1002_v3.prw").read_text()
     path = tmp_path / "bounded.prw"
-    text = text.replace("bound.y.min    = +1.000000000000000e+00", "bound.y.min = -50.0")
-    path.write_text(text.replace("bound.y.max    = +0.000000000000000e+00", "bound.y.max = 50.0"))
+    text = text.replace("bound.y.min    = +1.000000000000000e+00", "bound.y.min = -40.0")
+    path.write_text(text.replace("bound.y.max    = +0.000000000000000e+00", "bound.y.max = 200.0"))
     p = read_profile(path)
     assert p.meta["points_dropped"]["outside_bounds"] > 0
     assert p.meta["points_in_file"] - sum(p.meta["points_dropped"].values()) == p.n_points

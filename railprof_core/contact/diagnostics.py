@@ -87,3 +87,50 @@ def diagnose_contact(
     r0 = 0.5 * (wheelset.radius_left_mm + wheelset.radius_right_mm)
     curve = equivalent_conicity_curve(table.y_mm, table.rrd_mm, None, r0_mm=r0)
     return ContactDiagnosis(table, curve, table.max_contact_jump())
+
+
+FLANGE_CONTACT_ANGLE_RAD = float(np.radians(45.0))
+"""A contact angle above this is flange contact (the flange flank against the gauge face)."""
+FLANGE_SCAN_MM = 30.0
+FLANGE_SCAN_STEP_MM = 0.25
+"""Displacements (mm) over which :func:`flange_limits` looks for flange contact, and their step."""
+
+
+@dataclass(frozen=True)
+class FlangeLimits:
+    """How far a wheelset moves towards one rail (mm, lateral displacement from the centred position).
+
+    ``clearance_mm``: where the flange first touches (contact angle above
+    :data:`FLANGE_CONTACT_ANGLE_RAD`: the flangeway clearance of the pair); ``climb_mm``: the last
+    displacement at which the flange contact is still on the flank (angle above the same value) —
+    further out the contact has run up over the flank onto the rounding of the flange tip, the
+    wheel climbs out (the flange-climb limit; the last displacement with a contact solution if that
+    comes first). Both are the scan's end (:data:`FLANGE_SCAN_MM`) when the flange never touches.
+    """
+
+    side: str
+    clearance_mm: float
+    climb_mm: float
+
+
+def flange_limits(wheelset: Wheelset, track: Track, side) -> FlangeLimits:
+    """Flangeway clearance and flange-climb limit of a wheelset on a track towards ``side``
+    (:class:`~railprof_core.frames.Side`): the wheel on that side flanges."""
+    from ..frames import Side
+
+    side = Side(side)
+    y = np.round(np.arange(0.0, FLANGE_SCAN_MM + 1e-9, FLANGE_SCAN_STEP_MM), 10)
+    t = contact_table(wheelset, track, side.sign * y)
+    angle = np.abs(t.contact_angle_left_rad if side is Side.LEFT else t.contact_angle_right_rad)
+    solved = np.isfinite(t.rrd_mm) & np.isfinite(angle)
+    last = int(np.argmin(solved)) - 1 if not solved.all() else y.size - 1
+    if last < 1:
+        raise ContactError(f"no contact solution for the wheelset displaced towards the {side.value} rail; "
+                           "check the gauge, flange-back spacing and profiles")
+    flange = np.flatnonzero(angle[: last + 1] > FLANGE_CONTACT_ANGLE_RAD)
+    if flange.size == 0:
+        return FlangeLimits(side.value, float(y[last]), float(y[last]))
+    first = int(flange[0])
+    off = np.flatnonzero(angle[first: last + 1] <= FLANGE_CONTACT_ANGLE_RAD)
+    climb = first + int(off[0]) - 1 if off.size else last
+    return FlangeLimits(side.value, float(y[first]), float(y[climb]))

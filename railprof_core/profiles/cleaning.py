@@ -14,7 +14,7 @@ from typing import Literal
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
-from scipy.ndimage import maximum_filter1d
+from scipy.ndimage import maximum_filter1d, median_filter
 
 from ..errors import ProfileError
 from ..frames import Side
@@ -90,6 +90,60 @@ def check_lateral_extent(y_mm: np.ndarray, label: str) -> None:
         f"{label}: lateral extent {extent:.6g} is not plausible in mm ({hint}); "
         "profile coordinates must be given in millimetres"
     )
+
+
+FLANGE_MIN_HEIGHT_MM = 15.0
+"""A wheel's flange tip lies at least this far (mm) below its tread (z down)."""
+SHAPE_RISE_MM = 3.0
+"""A wheel's flange falls again by at least this (mm) towards the flange back; a rail head never
+rises again by this much away from its crown."""
+RAIL_HEAD_DEPTH_MM = 35.0
+RAIL_HEAD_MAX_WIDTH_MM = 100.0
+"""The points of a rail within RAIL_HEAD_DEPTH_MM (mm) of its crown span at most
+RAIL_HEAD_MAX_WIDTH_MM (a head is 60–80 mm wide; a wheel's tread 28 mm below its flange tip runs on
+for 100 mm)."""
+
+
+def check_kind_shape(y_mm: np.ndarray, z_mm: np.ndarray, kind: ProfileKind | str, label: str) -> None:
+    """Refuse points in the profile frame (y to the field, z down, mm) whose shape is not ``kind``'s.
+
+    Judged on a 5-point running median of z. A wheel has a flange: a bump at least :data:`FLANGE_MIN_HEIGHT_MM` below the tread (the points
+    within 5 mm of y = 0, else the one nearest it) on the gauge side, falling again by
+    :data:`SHAPE_RISE_MM` towards the flange back. A rail head falls away from its crown (the highest
+    point) towards both ends without rising again by SHAPE_RISE_MM, and is at most
+    :data:`RAIL_HEAD_MAX_WIDTH_MM` wide within :data:`RAIL_HEAD_DEPTH_MM` of the crown.
+    """
+    order = np.argsort(y_mm)
+    y = np.asarray(y_mm, dtype=float)[order]
+    if y.size < MIN_POINTS:
+        return
+    z = median_filter(np.asarray(z_mm, dtype=float)[order], size=5, mode="nearest")  # RAW spikes do not decide
+    if ProfileKind(kind) is ProfileKind.WHEEL:
+        near = np.abs(y) < 5.0
+        tread = float(np.median(z[near])) if near.any() else float(z[np.argmin(np.abs(y))])
+        gauge = np.flatnonzero(y < 0.0)
+        tip = int(gauge[np.argmax(z[gauge])]) if gauge.size else 0
+        height, fall = float(z[tip] - tread), float(z[tip] - z[: tip + 1].min())
+        if height < FLANGE_MIN_HEIGHT_MM or fall < SHAPE_RISE_MM:
+            what = (f"its highest point on the gauge side is {height:.1f} mm below the tread"
+                    if height < FLANGE_MIN_HEIGHT_MM else
+                    f"its gauge side ({y[tip]:.1f} mm, {height:.1f} mm below the tread) does not fall again towards a flange back")
+            raise ProfileError(f"{label}: not a wheel profile: no flange ({what}; a flange rises at least "
+                               f"{FLANGE_MIN_HEIGHT_MM:g} mm and falls again by {SHAPE_RISE_MM:g} mm). A rail head? "
+                               "give it as a rail")
+        return
+    crown = int(np.argmin(z))
+    for part, side in ((z[crown::-1], "gauge"), (z[crown:], "field")):
+        rise = np.maximum.accumulate(part) - part
+        if rise.max() > SHAPE_RISE_MM:
+            raise ProfileError(f"{label}: not a rail profile: on the {side} side the points rise again by "
+                               f"{rise.max():.1f} mm after falling from the crown, as a wheel's flange does; "
+                               "a wheel profile? give it as a wheel")
+    head = y[z < z[crown] + RAIL_HEAD_DEPTH_MM]
+    if np.ptp(head) > RAIL_HEAD_MAX_WIDTH_MM:
+        raise ProfileError(f"{label}: not a rail profile: {np.ptp(head):.0f} mm wide within {RAIL_HEAD_DEPTH_MM:g} mm "
+                           f"of its highest point (a rail head is at most {RAIL_HEAD_MAX_WIDTH_MM:g} mm); a wheel "
+                           "profile? give it as a wheel")
 
 
 def trace_single_valued(

@@ -70,7 +70,7 @@ from scipy.ndimage import median_filter
 
 from ..errors import ParameterError, ProfileError, ProfileFormatError
 from ..frames import ROLLING_CIRCLE_FROM_FLANGE_BACK_MM, Side
-from .cleaning import check_lateral_extent, trace_single_valued
+from .cleaning import FLANGE_MIN_HEIGHT_MM, check_kind_shape, check_lateral_extent, trace_single_valued
 from .profile import MIN_POINTS, Profile, ProfileKind
 
 FORMATS = ("miniprof-wheel", "miniprof-rail", "miniprof-multi", "simpack", "columns")
@@ -82,8 +82,6 @@ WHEEL_MIN_EXTENT_MM = 100.0
 RAIL_MAX_EXTENT_MM = 90.0
 """Without a format or ``kind`` saying otherwise, a profile wider than WHEEL_MIN_EXTENT_MM is a
 wheel (flange back to rim face: 120–140 mm) and one narrower than RAIL_MAX_EXTENT_MM a rail head."""
-FLANGE_MIN_HEIGHT_MM = 15.0
-"""A wheel profile must rise at least this far from its tread to the flange tip."""
 BACK_FACE_BAND_MM = 0.3
 BACK_FACE_MIN_HEIGHT_MM = 5.0
 """A measured flange back face: points within BACK_FACE_BAND_MM (mm) of the innermost one that
@@ -700,6 +698,10 @@ def _to_profile(
         points_dropped=dropped,
         from_file={"y_sign": y_sign, "z_sign": z_sign, "y_offset_mm": y_off, "z_offset_mm": z_off},
     )
+    try:
+        check_kind_shape(y[idx] + y_off, z[idx] + z_off, kind, label)
+    except ProfileError as err:
+        raise ProfileFormatError(str(err)) from None
     return Profile(
         y[idx] + y_off, z[idx] + z_off, kind, name=raw.name,
         side=side if side is not None else raw.side, source=str(path), meta=meta,

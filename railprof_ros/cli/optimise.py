@@ -150,7 +150,8 @@ def add_parsers(sub) -> None:
     op.add_argument("--grind", choices=("both", "low", "high"), default="both", help="which rails to design")
     op.add_argument("--low-region", default="-25,15", help="low rail design region (mm, profile frame), e.g. --low-region=-25,15")
     op.add_argument("--high-region", default="-34,0", help="high rail design region (mm, profile frame), e.g. --high-region=-34,0")
-    op.add_argument("--y-max", type=float, default=20.0, help="largest displacement towards the high rail (mm)")
+    op.add_argument("--y-max", type=float, help="largest displacement towards the high rail (mm; default: the "
+                    "flange-climb limit of the wheels on the measured rails)")
     op.add_argument("--dy", type=float, default=0.25, help="displacement step (mm)")
     op.add_argument("--smooth-weight", type=float, default=0.01, help="weight of the Δr smoothness term (seed 000 eq. 10)")
     op.add_argument("--max-tread-jump-mm", type=float, help="constraint: largest tread contact jump (mm)")

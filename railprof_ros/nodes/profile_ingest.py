@@ -143,12 +143,12 @@ class ProfileIngest(Node):
         if self._wait_for_section(msg, self.on_rail, wait):
             return
         try:
-            conv = cv.rail_from_msg(msg, self.sections, source=f"topic {NAMESPACE}/rail_profile")
+            conv = cv.rail_from_msg(msg, self.sections, source=f"topic {NAMESPACE}/rail_profile", dropouts=True)
             r = conv.value
             out = self.store.add_measurement(cv.rail_to_store(msg, conv, self.sections[r.section_id]))
         except RailprofError as exc:
             return self._reject(msg.measurement_id, "rail_profile", exc)
-        self._ack(r.measurement_id, "rail_profile", out.stored, out.duplicate, out.message)
+        self._ack(r.measurement_id, "rail_profile", out.stored, out.duplicate, out.message or cv.dropout_note(conv))
         if out.duplicate:
             return
         self.rail_pub.publish(cv.rail_to_msg(r, self.build, section=self.sections[r.section_id], stage=cv.CLEANED,
@@ -163,11 +163,11 @@ class ProfileIngest(Node):
 
     def on_wheel(self, msg) -> None:
         try:
-            conv = cv.wheel_from_msg(msg, source=f"topic {NAMESPACE}/wheel_profile")
+            conv = cv.wheel_from_msg(msg, source=f"topic {NAMESPACE}/wheel_profile", dropouts=True)
             out = self.store.add_measurement(cv.wheel_to_store(msg, conv))
         except RailprofError as exc:
             return self._reject(msg.measurement_id, "wheel_profile", exc)
-        self._ack(msg.measurement_id, "wheel_profile", out.stored, out.duplicate, out.message)
+        self._ack(msg.measurement_id, "wheel_profile", out.stored, out.duplicate, out.message or cv.dropout_note(conv))
         if not out.duplicate:
             self.wheel_pub.publish(cv.wheel_to_msg(conv.value, self.build, frame_id=msg.header.frame_id))
 

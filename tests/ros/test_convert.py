@@ -100,11 +100,14 @@ def test_rail_profile_units_frame_and_nan(campaign):
     # RAW: a few dropouts are cleaned and reported; too many reject the scan; CLEANED must be finite
     z = np.asarray(m.z_mm).copy()
     z[::50] = np.nan
-    conv = cv.rail_from_msg(_rail_msg(campaign, z_mm=z), sections)
+    conv = cv.rail_from_msg(_rail_msg(campaign, z_mm=z), sections, dropouts=True)
     assert conv.report.nonfinite_removed == np.isnan(z).sum()
+    assert cv.dropout_note(conv) == f"{np.isnan(z).sum()} laser dropout(s) (NaN z) dropped"
+    with pytest.raises(cv.MessageError, match=r"z_mm\[0\] is nan .*only a RAW profile on a profile topic"):
+        cv.rail_from_msg(_rail_msg(campaign, z_mm=z), sections)  # a service request: no dropouts
     z[::3] = np.nan
     with pytest.raises(cv.MessageError, match="unusable"):
-        cv.rail_from_msg(_rail_msg(campaign, z_mm=z), sections)
+        cv.rail_from_msg(_rail_msg(campaign, z_mm=z), sections, dropouts=True)
     with pytest.raises(cv.MessageError, match="NaN or inf"):
         cv.rail_from_msg(_rail_msg(campaign, z_mm=z, stage=cv.CLEANED), sections)
 

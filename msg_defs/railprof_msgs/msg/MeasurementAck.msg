@@ -7,4 +7,5 @@ string measurement_id
 string kind                            # "rail_profile", "wheel_profile", "track_irregularity", ...
 bool stored                            # committed to the store (now or earlier)
 bool duplicate                         # the store already had this measurement id
-string message                         # why it was rejected, or "" when stored
+string message                         # why it was rejected; when stored, how many laser dropouts
+                                       # (NaN z) were dropped, or ""

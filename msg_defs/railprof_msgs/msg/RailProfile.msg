@@ -6,6 +6,11 @@
 #   z_mm  vertical, positive DOWNWARD (into the rail head)
 #   origin at the crown of the head (top of the head on its axis of symmetry), z = 0 there
 # y_mm is strictly increasing; y_mm and z_mm have the same length (>= 3). Millimetres, not metres.
+# Non-finite values: y_mm must always be finite. NaN z_mm is a laser dropout only in a RAW profile
+# published on a profile topic (profile_ingest, bags): up to 20 % are dropped and counted in the
+# MeasurementAck message ("N laser dropout(s) (NaN z) dropped"). Anywhere else (CLEANED/TARGET
+# stages, every service request) a non-finite y_mm or z_mm is refused (ack stored=false, service
+# success=false) with a message naming the field and the index, e.g. "z_mm[12] is nan".
 
 # side: which rail, looking in the running direction (0 = not set; rejected by profile_ingest)
 uint8 LEFT=1
@@ -28,8 +33,8 @@ float64 chainage_m          # position along the line, m
 uint8 side                  # LEFT or RIGHT
 uint8 role                  # TANGENT, HIGH or LOW (0 = unknown)
 uint8 stage                 # RAW, CLEANED or TARGET
-float64[] y_mm              # lateral coordinates, mm, strictly increasing
-float64[] z_mm              # vertical coordinates, mm, positive down
+float64[] y_mm              # lateral coordinates, mm, strictly increasing, finite
+float64[] z_mm              # vertical coordinates, mm, positive down (NaN: see above)
 float64 inclination         # rail inclination (tangent, e.g. 0.025 for 1:40) still to be applied to
                             # these points when laying the rail; 0 when the data already include it
 string nominal_profile      # nominal rail profile the measurement is compared with, e.g. "60E1"
