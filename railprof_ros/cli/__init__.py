@@ -33,7 +33,8 @@ def main(argv: list[str] | None = None) -> int:
         check_outputs(args)
         return args.func(args)
     except RailprofError as exc:
-        print(f"railprof: error: {exc}", file=sys.stderr)
+        text = " ".join(line.strip() for line in str(exc).splitlines())  # one line, whatever the message
+        print(f"railprof: error: {text}", file=sys.stderr)
         return 2
     except BrokenPipeError:
         return 0
