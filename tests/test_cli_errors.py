@@ -208,6 +208,11 @@ def test_fuzz_file_contents(capsys, tmp_path_factory, data, suffix):
     f.write_bytes(data)
     _no_traceback(capsys, ["conicity", "--rrd", f])
     _no_traceback(capsys, ["profile", "show", f, "--json"])
+    bag = f.parent / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_bytes(data)
+    (bag / "bag_0.mcap").write_bytes(data)
+    _no_traceback(capsys, ["bag", "info", bag])
 
 
 OPTION = st.one_of(NUMBER.map(str), st.text(max_size=8))
