@@ -56,7 +56,7 @@ _KINDS = {"rail": "rail_profile", "wheel": "wheel_profile"}
 
 class ManifestError(RailprofError):
     """A manifest, sections or irregularities file (or a file it names) cannot be imported; the
-    message lists every bad row as ``file, line N: problem``."""
+    message lists every bad row as ``file, line N: problem``, separated by "; "."""
 
 
 @dataclass(frozen=True)
@@ -266,7 +266,7 @@ def import_campaign(manifest: str | Path, store: st.CampaignStore, sections_path
         problems.append(f"{manifest}: rows give the same measurement twice ({', '.join(repeated)}); "
                         "remove the repeated rows or give them distinct measurement_id values")
     if problems:
-        raise ManifestError(f"{len(problems)} problem(s), nothing imported:\n  " + "\n  ".join(problems))
+        raise ManifestError(f"{len(problems)} problem(s), nothing imported: " + "; ".join(problems))
     for s in new_sections:
         store.put_section(s)
     outcomes = store.add_measurements(records) + [store.add_irregularity(g) for g in irregularities]
