@@ -28,6 +28,8 @@ def deposit_strips(section, rail, centre_s_mm, orientation, strip_s_mm, strip_wi
             if d <= 0.0:
                 continue
             c = centre_s_mm[p] + orientation[p] * strip_s_mm[p, i]
+            if not np.isfinite(c):  # no node for a NaN position (never an index from NaN)
+                continue
             lo = c - 0.5 * w
             hi = c + 0.5 * w
             k0 = int(np.floor(lo / h + 0.5))
