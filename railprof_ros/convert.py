@@ -160,6 +160,43 @@ def _points(msg, label: str, kind: ProfileKind, *, allow_nonfinite: bool) -> tup
     return y, z
 
 
+def laser_scan_points(scan, scale_to_mm: float = 1000.0) -> tuple[np.ndarray, np.ndarray]:
+    """A ``sensor_msgs/LaserScan`` of a rail head as RAW profile points (mm, profile frame).
+
+    The scan plane is the rail's cross-section; the scanner's x axis points down into the rail and
+    its y axis towards the field side (REP 103 polar points ``r (cos a, sin a)``, ranges in metres
+    times ``scale_to_mm``): y = r sin a, z = r cos a, then moved so that the crown
+    (:func:`~railprof_core.profiles.readers.crown_of`) is the origin. A range outside
+    [range_min, range_max] or not finite is a dropout: NaN z at the lateral position interpolated
+    over the beam angle between its measured neighbours.
+    """
+    from railprof_core.profiles.readers import crown_of
+
+    label = f"laser scan {scan.header.frame_id!r}"
+    r = np.asarray(scan.ranges, dtype=float)
+    if r.size > MAX_PROFILE_POINTS:
+        raise MessageError(f"{label}: {r.size} ranges, more than the {MAX_PROFILE_POINTS} accepted")
+    if r.size < 4:
+        raise MessageError(f"{label}: {r.size} ranges; a profile needs at least 4")
+    step = _finite(scan.angle_increment, "angle_increment", label)
+    if step == 0.0:
+        raise MessageError(f"{label}: angle_increment is 0")
+    angle = _finite(scan.angle_min, "angle_min", label) + step * np.arange(r.size)
+    ok = np.isfinite(r) & (r >= float(scan.range_min)) & (r <= float(scan.range_max))
+    if np.count_nonzero(ok) < 4:
+        raise MessageError(f"{label}: only {int(np.count_nonzero(ok))} of {r.size} ranges within "
+                           f"[range_min, range_max]; the scan is unusable")
+    y = scale_to_mm * r * np.sin(angle)
+    z = scale_to_mm * r * np.cos(angle)
+    y[~ok] = np.interp(angle[~ok], angle[ok], y[ok]) if step > 0 else np.interp(-angle[~ok], -angle[ok], y[ok])
+    z[~ok] = np.nan
+    try:
+        yc, zc = crown_of(y, z)
+    except RailprofError as exc:
+        raise MessageError(f"{label}: {exc}") from None
+    return y - yc, z - zc
+
+
 def check_frame(y: np.ndarray, z: np.ndarray, kind: ProfileKind, label: str) -> None:
     """Reject points that are not in the profile frame (y to the field, z DOWN, mm).
 

@@ -609,6 +609,21 @@ def _crown(y: np.ndarray, z: np.ndarray, i_top: int) -> tuple[float, float]:
     return float(y[i_top]), float(z[i_top])
 
 
+def crown_of(y_mm: np.ndarray, z_mm: np.ndarray) -> tuple[float, float]:
+    """Crown (y, z; mm) of rail-head points in the profile frame's orientation (y to the field,
+    z down; any origin, any order, NaN ignored): the readers' origin of a rail (:func:`_crown` at
+    the highest point of a 5-point running median)."""
+    y, z = np.asarray(y_mm, dtype=float), np.asarray(z_mm, dtype=float)
+    ok = np.isfinite(y) & np.isfinite(z)
+    order = np.argsort(y[ok], kind="stable")
+    y, z = y[ok][order], z[ok][order]
+    keep = np.concatenate(([True], np.diff(y) > 0.0))
+    y, z = y[keep], z[keep]
+    if y.size < MIN_POINTS:
+        raise ProfileError(f"{y.size} finite points; at least {MIN_POINTS} are needed to find the crown")
+    return _crown(y, z, int(np.argmin(median_filter(z, size=5, mode="nearest"))))
+
+
 def _to_profile(
     raw: _Raw,
     path: Path,

@@ -2,8 +2,9 @@
 
 Subscribes (reliable) ``rail_profile``, ``wheel_profile``, ``track_irregularity``,
 ``section_info`` and (sensor-data QoS) ``rail_scan`` (``sensor_msgs/PointCloud2``, fields y, z or
-x, y, z, height 1, metres per REP 103 in the rail profile frame; section, chainage and side from
-the ``scan_*`` parameters). Every input is validated and converted
+x, y, z, height 1, metres per REP 103 in the rail profile frame) and ``rail_laser_scan``
+(``sensor_msgs/LaserScan`` of a profile laser, :func:`railprof_ros.convert.laser_scan_points`);
+section, chainage and side of scans from the ``scan_*`` parameters. Every input is validated and converted
 (:mod:`railprof_ros.convert`), committed to the campaign store, and only then acknowledged on
 ``measurement_ack`` and republished cleaned on ``rail_profile_cleaned`` / ``wheel_profile_cleaned``.
 When both rails of one chainage are stored, the contact of the reference wheelset on them is
@@ -22,7 +23,7 @@ from railprof_ros.nodes.common import (NAMESPACE, RELIABLE_QOS, SENSOR_QOS, Heal
 
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import LaserScan, PointCloud2
 
 from railprof_core.contact.diagnostics import diagnose_contact
 from railprof_core.contact.geometry import Track, Wheelset
@@ -88,7 +89,8 @@ class ProfileIngest(Node):
                 (RailProfile, "rail_profile", self.on_rail, RELIABLE_QOS),
                 (WheelProfile, "wheel_profile", self.on_wheel, RELIABLE_QOS),
                 (TrackIrregularity, "track_irregularity", self.on_irregularity, RELIABLE_QOS),
-                (PointCloud2, "rail_scan", self.on_scan, SENSOR_QOS)):
+                (PointCloud2, "rail_scan", self.on_scan, SENSOR_QOS),
+                (LaserScan, "rail_laser_scan", self.on_laser_scan, SENSOR_QOS)):
             self.create_subscription(msg_type, topic, guarded(self.health, topic, fn), qos, callback_group=ingest)
         self.create_timer(0.05, guarded(self.health, "contact diagnosis", self._diagnose_pending), callback_group=work)
         self.create_timer(0.1, guarded(self.health, "waiting measurements", self._expire_waiting),
@@ -182,9 +184,16 @@ class ProfileIngest(Node):
         self._ack(msg.measurement_id, "track_irregularity", out.stored, out.duplicate, out.message)
 
     def on_scan(self, cloud: PointCloud2) -> None:
+        self._on_points(cloud, self._cloud_points)
+
+    def on_laser_scan(self, scan: LaserScan) -> None:
+        self._on_points(scan, lambda m: cv.laser_scan_points(m, self.scan_scale))
+
+    def _on_points(self, cloud, points) -> None:
+        """A scan (PointCloud2 or LaserScan) as a RAW rail profile of the ``scan_*`` parameters."""
         mid = f"{cloud.header.frame_id or 'scan'}-{cloud.header.stamp.sec}.{cloud.header.stamp.nanosec:09d}"
         try:
-            y, z = self._cloud_points(cloud)
+            y, z = points(cloud)
         except RailprofError as exc:
             return self._reject(mid, "rail_profile", exc)
         msg = SimpleNamespace(header=cloud.header, measurement_id=mid, section_id=self.scan_section,

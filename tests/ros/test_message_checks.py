@@ -111,3 +111,64 @@ def test_ingest_refuses_a_rail_on_the_wheel_topic_and_counts_dropouts(tmp_path, 
     ingest.destroy_node()
     with CampaignStore(tmp_path / "s.sqlite3") as s:
         assert [m.measurement_id for m in s.measurements()] == [rail.measurement_id]
+
+
+def _laser_scan(profile, scanner_y_mm: float, scanner_z_mm: float, n: int = 600):
+    """A LaserScan of ``profile`` (profile frame) from a scanner at (y, z) above it: x axis down,
+    y axis to the field side; each beam's range found where the ray meets the profile."""
+    from sensor_msgs.msg import LaserScan
+
+    a = np.linspace(-0.12, 0.12, n)
+    t = np.arange(100.0, 400.0, 0.005)[:, None]
+    yy, zz = scanner_y_mm + t * np.sin(a), scanner_z_mm + t * np.cos(a)
+    inside = (yy > profile.y_mm[0]) & (yy < profile.y_mm[-1])
+    f = np.where(inside, zz - profile.z(np.clip(yy, profile.y_mm[0], profile.y_mm[-1])), -1.0)
+    hit = np.argmax(f >= 0.0, axis=0)
+    ranges = np.where(f[hit, np.arange(n)] >= 0.0, t[hit, 0], np.inf) / 1000.0
+    scan = LaserScan(angle_min=float(a[0]), angle_max=float(a[-1]), angle_increment=float(a[1] - a[0]),
+                     range_min=0.05, range_max=1.0)
+    scan.header.frame_id = "laser_left"
+    scan.header.stamp.sec = 1_790_000_100
+    return scan, ranges
+
+
+def test_ingest_takes_a_laser_scan(tmp_path, campaign, ros_context_factory, node_factory):
+    """sensor_msgs/LaserScan next to PointCloud2 (issue 14 §4): a 60E1 head seen from 250 mm above
+    and 4 mm to the gauge side, with 9 dropouts (inf) and one range below range_min."""
+    from sensor_msgs.msg import LaserScan
+
+    from railprof_core.profiles import standard_profile
+    from railprof_ros.nodes.common import SENSOR_QOS
+
+    section = campaign.section("S3-R650")
+    ctx_ing, ctx_pub = ros_context_factory(), ros_context_factory()
+    ingest = ProfileIngest(context=ctx_ing, parameters={
+        "store_path": str(tmp_path / "s.sqlite3"), "contact_diagnostics": False, "scan_section_id": "S3-R650",
+        "scan_chainage_m": 6200.0, "scan_side": 1})
+    node = node_factory("test_laser_sender", ctx_pub)
+    acks = []
+    node.create_subscription(MeasurementAck, "measurement_ack", acks.append, RELIABLE_QOS)
+    info = node.create_publisher(SectionInfo, "section_info", RELIABLE_QOS)
+    laser = node.create_publisher(LaserScan, "rail_laser_scan", SENSOR_QOS)
+    rail = standard_profile("60E1")
+    scan, ranges = _laser_scan(rail, -4.0, -250.0)
+    assert np.isfinite(ranges).all()
+    ranges[100:109] = np.inf
+    ranges[300] = 0.01
+    scan.ranges = ranges.tolist()
+    with spinning(ctx_ing, ingest), spinning(ctx_pub, node):
+        assert wait_for(lambda: info.get_subscription_count() > 0 and laser.get_subscription_count() > 0)
+        info.publish(cv.section_to_msg(section, BUILD))
+        assert wait_for(lambda: len(acks) == 1)
+        assert wait_for(lambda: laser.publish(scan) or len(acks) >= 2, 10.0)  # best effort: resent until acked
+    ack = acks[1]
+    assert ack.stored and ack.measurement_id == "laser_left-1790000100.000000000", ack.message
+    assert ack.message == "10 laser dropout(s) (NaN z) dropped"
+    ingest.destroy_node()
+    with CampaignStore(tmp_path / "s.sqlite3") as s:
+        m = s.measurement(ack.measurement_id)
+        assert (m.section_id, m.side, m.chainage_m) == ("S3-R650", "left", 6200.0)
+        y, z = m.cleaned_y_mm, m.cleaned_z_mm
+        assert m.cleaning_report["nonfinite_removed"] == 10
+        middle = np.abs(y) < 20.0
+        np.testing.assert_allclose(z[middle], rail.z(y[middle]), atol=0.02)  # crown at the origin again
