@@ -21,8 +21,6 @@ from railprof_core.frames import NOMINAL_FLANGE_BACK_MM, NOMINAL_GAUGE_MM, Side
 from railprof_msgs.srv import DiagnoseContact
 from railprof_ros import convert as cv
 
-MAX_DISPLACEMENTS = 4001
-
 
 class ContactDiagnoser(Node):
     """DiagnoseContact service over the core contact diagnosis."""
@@ -71,9 +69,8 @@ class ContactDiagnoser(Node):
                         ("max_displacement_mm", y_max), ("step_mm", step)):
             if not math.isfinite(v):
                 raise cv.MessageError(f"{name} is {v}, not a finite number")
-        if not (0.0 < y_max <= 40.0 and 0.0 < step <= y_max and 2 * y_max / step + 1 <= MAX_DISPLACEMENTS):
-            raise cv.MessageError(f"displacements +-{y_max:g} mm at {step:g} mm: need 0 < step <= max <= 40 mm "
-                                  f"and at most {MAX_DISPLACEMENTS} displacements")
+        if not (0.0 < y_max <= 40.0 and 0.0 < step <= y_max):
+            raise cv.MessageError(f"displacements +-{y_max:g} mm at {step:g} mm: need 0 < step <= max <= 40 mm")
         wheelset = Wheelset(wl.profile, wr.profile, flange_back, 0.5 * wl.diameter_mm, 0.5 * wr.diameter_mm)
         track = Track(rl.profile, rr.profile, gauge, req.rail_inclination)
         d = diagnose_contact(wheelset, track, y_max, step)

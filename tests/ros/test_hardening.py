@@ -44,6 +44,24 @@ def test_predict_wear_refuses_absurd_traffic_by_its_cap(ros_context, campaign):
     assert not res.success and "exceed the cap of 1e+10" in res.message and "RAILPROF_MAX_PASSES" in res.message
 
 
+def test_diagnose_contact_caps_its_displacements_with_the_core_budget(ros_context):
+    from railprof_msgs.msg import RailProfile, WheelProfile
+    from railprof_msgs.srv import DiagnoseContact
+    from railprof_ros.nodes.contact_diagnoser import ContactDiagnoser
+    from rosutil import nominal_rail, nominal_wheel
+
+    req = DiagnoseContact.Request(
+        wheel_left=nominal_wheel("S1002", WheelProfile.LEFT, 920.0), wheel_right=nominal_wheel("S1002", WheelProfile.RIGHT, 920.0),
+        rail_left=nominal_rail("60E1", RailProfile.LEFT), rail_right=nominal_rail("60E1", RailProfile.RIGHT),
+        gauge_mm=1435.0, flange_back_mm=1360.0, rail_inclination=0.025, max_displacement_mm=20.0, step_mm=1e-4)
+    node = ContactDiagnoser(context=ros_context)
+    try:
+        res = node.on_request(req, DiagnoseContact.Response())
+    finally:
+        node.destroy_node()
+    assert not res.success and "exceed the cap of 4001" in res.message and "RAILPROF_MAX_DISPLACEMENTS" in res.message
+
+
 def test_optimise_service_refuses_a_zero_radius(ros_context, campaign, tmp_path):
     s, (left, right) = _rails(campaign, "S1-R300")
     tangent = Section("S1-R300", radius_m=0.0, circular_length_m=100.0)
