@@ -1,4 +1,6 @@
-"""advisor: latched ``grinding_recommendation`` and ``maintenance_advice``; service ``advise_section``.
+"""advisor: latched ``grinding_recommendation``, ``maintenance_advice`` and ``profiles_markers``
+(``visualization_msgs/MarkerArray`` for RViz2 / Foxglove, :mod:`railprof_ros.markers`); service
+``advise_section``.
 
 The latest recommendation and advice in the campaign store are published TRANSIENT_LOCAL with
 depth 1, so a subscriber that joins late (or after an advisor restart) still gets them. Results
@@ -22,9 +24,11 @@ from rclpy.serialization import deserialize_message, serialize_message
 from railprof_core.advice.section import advise_section
 from railprof_core.campaign import Campaign
 from railprof_core.errors import RailprofError
-from railprof_msgs.msg import GrindingRecommendation, MaintenanceAdvice
+from railprof_msgs.msg import ContactDiagnostics, GrindingRecommendation, MaintenanceAdvice
 from railprof_msgs.srv import AdviseSection
 from railprof_ros import convert as cv
+from railprof_ros.markers import markers_from_store
+from visualization_msgs.msg import MarkerArray
 from railprof_ros.store import CampaignStore, Result, default_path
 
 _KINDS = {"grinding_recommendation": GrindingRecommendation, "maintenance_advice": MaintenanceAdvice}
@@ -46,6 +50,7 @@ class Advisor(Node):
         self.health = Health(self, declare(self, "diagnostics_period_s", 1.0, "period of the /diagnostics status",
                                            read_only=True, lo=0.05, hi=60.0))
         self.pubs = {k: self.create_publisher(t, k, LATCHED_QOS) for k, t in _KINDS.items()}
+        self.markers_pub = self.create_publisher(MarkerArray, "profiles_markers", LATCHED_QOS)
         self.quick = declare(self, "quick", False, "run the advice with its quick settings (seconds, not minutes)")
         self.build = cv.RclpyBuilder()
         self._published: dict[str, str] = {}
@@ -55,7 +60,9 @@ class Advisor(Node):
         self.publish_latest()
 
     def publish_latest(self) -> None:
-        """Publish the newest stored result of each kind, unless already published."""
+        """Publish the newest stored result of each kind, unless already published; with a new
+        recommendation, the markers of every advised section (:mod:`railprof_ros.markers`)."""
+        before = self._published.get("grinding_recommendation")
         for kind, msg_type in _KINDS.items():
             r = self.store.latest_result(kind)
             if r is None or r.payload is None or self._published.get(kind) == r.result_id:
@@ -69,6 +76,13 @@ class Advisor(Node):
             self.pubs[kind].publish(msg)
             self._published[kind] = r.result_id
             self.health.count(f"published_{kind}")
+        if self._published.get("grinding_recommendation") not in (None, before):
+            types = {**_KINDS, "contact_diagnostics": ContactDiagnostics}
+            try:
+                self.markers_pub.publish(markers_from_store(self.store, self.build,
+                                                            lambda payload, kind: deserialize_message(payload, types[kind])))
+            except Exception as exc:  # the advice topics must not depend on the drawing
+                self.health.error(f"profiles_markers: {type(exc).__name__}: {exc}")
 
     def on_request(self, req, res):
         try:
