@@ -39,9 +39,9 @@ def check_output(path: str, kind: str, option: str) -> None:
         if p.exists() and not p.is_dir():
             raise ParameterError(f"{option} {p} is a file; give a folder for the outputs")
         d = p
-        while not d.exists() and d != d.parent:
+        while not d.exists():  # ends at "." or "/"
             d = d.parent
-        _writable_dir(d if d.exists() else Path("."), option, p)
+        _writable_dir(d, option, p)
         return
     if p.is_dir():
         raise ParameterError(f"{option} {p} is a folder; give a file name")
