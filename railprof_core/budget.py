@@ -68,6 +68,8 @@ POINTS = Cap("points", 200_000, "points")
 """Points of one profile, Δr curve or irregularity record read from a file."""
 FILE_BYTES = Cap("file_bytes", 64e6, "bytes")
 """Size of one input text file."""
+BAG_BYTES = Cap("bag_bytes", 2e9, "bytes")
+"""Size of a bag read into memory whole (replay, offline advice; the sample campaign is 1 MB)."""
 
 
 def read_text(path: str | Path, what: str) -> str:

@@ -18,6 +18,7 @@ from pathlib import Path
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
+from railprof_core.budget import BAG_BYTES
 from railprof_core.campaign import Campaign
 from railprof_core.errors import RailprofError
 from railprof_ros import convert as cv
@@ -108,6 +109,9 @@ def _reading(path: Path):
 def bag_messages(path: str | Path, topics: list[str] | None = None) -> tuple[list[BagMessage], dict]:
     """All messages (raw CDR, in time order) and ``{topic: (msgtype, [Qos])}`` of a bag; ``topics``
     must all be in it."""
+    if Path(path).is_dir():
+        BAG_BYTES.check(sum(f.stat().st_size for f in Path(path).iterdir() if f.is_file()), f"the bag {path}",
+                        "split the bag (e.g. per campaign)")
     with _reading(Path(path)) as r:
         missing = sorted(set(topics or ()) - {c.topic for c in r.connections})
         if missing:

@@ -138,6 +138,11 @@ def test_point_cap_states_itself_and_the_variable_lifts_it(capsys, monkeypatch, 
     assert "RAILPROF_MAX_POINTS='lots': give a positive number" in _error(capsys, ["conicity", "--rrd", f])
 
 
+def test_bag_size_cap(capsys, monkeypatch):
+    monkeypatch.setenv("RAILPROF_MAX_BAG_BYTES", "1000")
+    assert "RAILPROF_MAX_BAG_BYTES" in _error(capsys, ["advise", "--no-progress"])
+
+
 def test_resume_without_a_checkpoint_is_refused_untouched(capsys, tmp_path):
     d = tmp_path / "run"
     d.mkdir()
