@@ -54,3 +54,17 @@ def test_european_optimise_with_a_measured_miniprof_wheel(capsys):
         y, z = np.array(r["profile"]["y_mm"]), np.array(r["profile"]["z_mm"])
         assert r["min_clearance_to_current_mm"] >= 0.0 and np.all(z >= rail.z(y) - 1e-9)  # no metal added
         assert 0.0 <= r["max_removal_mm"] <= 1.0 + 1e-6
+
+
+def test_european_wheelset_in_simulate(capsys):
+    """`simulate --flange-back 1360`: on R650 at 80 km/h the measured wheels run against their flanges,
+    at the pair's flangeway clearance (5.25 mm) and short of its flange-climb limit (9 mm)."""
+    argv = ["simulate", "--vehicle", "metro-b", "--wheel", str(WHEEL), "--rail", "60E1", "--curve-radius", "650",
+            "--cant-mm", "120", "--curve-length", "40", "--transition-length", "30", "--tangent-length", "15",
+            "--speed-kmh", "80", "--dt", "2e-4", "--flange-back", "1360", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert all(4.5 < y < 5.25 + 0.5 for y in out["max_lateral_displacement_mm"])
+    assert out["diagnostics"]["out_of_table"] == 0
+    assert main([*argv[:-2], "1500", "--json"]) == 2
+    assert "flange-back spacing 1500.0 mm" in capsys.readouterr().err
