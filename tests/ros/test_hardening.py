@@ -103,10 +103,13 @@ def test_replay_with_nobody_listening_exits_non_zero_with_the_count(capsys):
 
 @pytest.mark.parametrize("argv, needle", [
     (["replay", "missing_bag"], "no such bag"),
+    (["replay", "random_bag"], "cannot read the bag"),
     (["replay", str(BAG), "--topics", "/nonexistent"], "has no topic /nonexistent; its topics: /railprof/rail_profile"),
 ])
 def test_replay_input_errors_are_one_line(capsys, monkeypatch, tmp_path, argv, needle):
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "random_bag").mkdir()
+    (tmp_path / "random_bag" / "metadata.yaml").write_bytes(bytes(range(256)))
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("railprof: error: ") and needle in err[0]

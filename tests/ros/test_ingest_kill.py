@@ -58,6 +58,7 @@ def test_sigkill_mid_replay_loses_no_acknowledged_measurement(tmp_path, ros_cont
             acked = {a.measurement_id for a in acks if a.stored and a.kind != "section_info"}
             n_before = len(acks)
             assert 10 <= len(acked) < first.published - 3, f"the kill did not land mid-replay ({len(acked)} acked)"
+            assert not first.all_acked and first.unacked > 0  # `railprof replay` exits 2 saying how many
             with CampaignStore(store) as s:  # nothing acknowledged is missing after the kill
                 assert acked <= s.measurement_ids()
 
