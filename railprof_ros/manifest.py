@@ -3,7 +3,8 @@ optional ``irregularities.csv`` into the campaign store, and back (``railprof ca
 
 Layout (columns in any order; JSON schemas in ``docs/campaign_*.schema.json``):
 
-* manifest, one row per measurement file: :data:`MANIFEST_COLUMNS` (``measurement_id`` optional).
+* manifest, one row per measurement file: :data:`MANIFEST_COLUMNS` (``measurement_id`` and
+  ``device``, default "file import", optional).
   ``kind`` rail or wheel; ``file`` relative to the manifest, any format
   :func:`~railprof_core.profiles.read_profile` takes (empty: the ``nominal`` standard profile,
   e.g. an unmeasured new low rail); ``side`` left or right; ``measured_at`` ISO 8601 (UTC unless
@@ -11,10 +12,13 @@ Layout (columns in any order; JSON schemas in ``docs/campaign_*.schema.json``):
   ``wheelset`` and ``diameter_mm``; ``nominal`` the nominal profile (rails: default the section's).
 * ``sections.csv``: :data:`SECTION_COLUMNS`; ``radius_m`` signed (> 0 curving left),
   ``inclination`` 1/40, 1/20, 0 or none, ``transition_length_m`` each end, one traffic flow of
-  ``passes_per_day`` at ``axle_load_kn`` and the line speed.
-* ``irregularities.csv``: :data:`IRREGULARITY_COLUMNS`, each file in the layout of
-  :func:`~railprof_core.dynamics.track.read_irregularity_csv` (gauge deviation and cross level
-  are derived from the rails' alignment and level).
+  ``passes_per_day`` at ``axle_load_kn`` and the line speed (a stored section keeps what the file
+  cannot say: :func:`_merged`).
+* ``irregularities.csv``: :data:`IRREGULARITY_COLUMNS` (optional
+  :data:`OPTIONAL_IRREGULARITY_COLUMNS`), each file in the layout of
+  :func:`~railprof_core.dynamics.track.read_irregularity_csv`; gauge deviation and cross level
+  from its optional ``gauge_deviation_mm`` and ``cross_level_mm`` columns, else derived from the
+  rails' alignment (left − right) and level (left − right).
 
 Import checks every row before it writes anything; any bad row raises :class:`ManifestError`
 naming the file, the line and the problem, and the store is left as it was. Measurement ids are
@@ -28,7 +32,7 @@ import csv
 import hashlib
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -45,7 +49,8 @@ from railprof_ros.convert import campaign_label
 
 MANIFEST_COLUMNS = ("kind", "file", "section_id", "side", "chainage_m", "measured_at", "vehicle", "wheelset",
                     "diameter_mm", "nominal")
-OPTIONAL_MANIFEST_COLUMNS = ("measurement_id",)
+OPTIONAL_MANIFEST_COLUMNS = ("measurement_id", "device")
+OPTIONAL_IRREGULARITY_COLUMNS = ("measurement_id", "device", "min_wavelength_m", "max_wavelength_m")
 SECTION_COLUMNS = ("section_id", "radius_m", "cant_mm", "circular_length_m", "transition_length_m", "track_type",
                    "rail_profile", "inclination", "gauge_mm", "flange_back_mm", "line_speed_kmh", "passes_per_day",
                    "axle_load_kn")
@@ -155,6 +160,19 @@ def _section(row: dict) -> Section:
                    flange_back_mm=_number(row, "flange_back_mm", required=False))
 
 
+def _merged(new: Section, old: Section | None) -> Section:
+    """``new`` (a sections.csv row) over a section already stored: what the file cannot say — line,
+    rail grade, start chainage and, while the passes per day and the mean axle load are the same,
+    the traffic flows (vehicle types, axles, speeds) — is kept, so a re-import loses nothing."""
+    if old is None:
+        return new
+    t = new.traffic[0]
+    same = (math.isclose(old.passes_per_day(), t.passes_per_day, rel_tol=1e-9)
+            and math.isclose(old.axle_load_kn() or 0.0, t.axle_load_kn, rel_tol=1e-9))
+    return replace(new, line=old.line, rail_grade=old.rail_grade, start_chainage_m=old.start_chainage_m,
+                   traffic=old.traffic if same and old.traffic else new.traffic)
+
+
 def _measurement_id(row: dict) -> str:
     if row.get("measurement_id"):
         return row["measurement_id"]
@@ -208,7 +226,7 @@ def _measurement(row: dict, base: Path, sections: dict[str, Section]) -> st.Meas
     cleaned, report = clean_profile(profile)
     return st.Measurement(
         measurement_id=_measurement_id(row), kind=_KINDS[row["kind"]], y_mm=np.asarray(profile.y_mm),
-        z_mm=np.asarray(profile.z_mm), side=side.value, nominal_profile=nominal, device="file import",
+        z_mm=np.asarray(profile.z_mm), side=side.value, nominal_profile=nominal, device=row.get("device") or "file import",
         stamp_ns=int(round(time_s * 1e9)), campaign=campaign_label(time_s), cleaned_y_mm=np.asarray(cleaned.y_mm),
         cleaned_z_mm=np.asarray(cleaned.z_mm), cleaning_report=report.to_dict(), meta={"source": source}, **fields)
 
@@ -217,15 +235,34 @@ def _irregularity(row: dict, base: Path, sections: dict[str, Section]) -> st.Irr
     if row["section_id"] not in sections:
         raise ValueError(f"unknown section {row['section_id']!r}; add it to {SECTIONS_FILE}")
     time_s = _time_s(row["measured_at"])
-    g = read_irregularity_csv(base / row["file"])
+    path = base / row["file"]
+    g = read_irregularity_csv(path)
+    extra = _measured_gauge_and_cross_level(path, g.s_m.size)
     mid = row.get("measurement_id") or (
         f"irregularity-{Path(row['file']).stem}-"
         f"{hashlib.sha256(repr((row['section_id'], row['file'], row['measured_at'])).encode()).hexdigest()[:10]}")
+    gauge, cross = extra if extra is not None else (g.lateral_left_mm - g.lateral_right_mm,
+                                                     g.vertical_left_mm - g.vertical_right_mm)
     irr = Irregularity(mid, row["section_id"], float(g.s_m[0]), g.ds_m, g.lateral_left_mm, g.lateral_right_mm,
-                       g.vertical_left_mm, g.vertical_right_mm, g.lateral_left_mm - g.lateral_right_mm,
-                       g.vertical_left_mm - g.vertical_right_mm, time_s)
-    return st.IrregularityRecord(irr, device="file import", stamp_ns=int(round(time_s * 1e9)),
-                                 campaign=campaign_label(time_s))
+                       g.vertical_left_mm, g.vertical_right_mm, gauge, cross, time_s)
+    band = [_number(row, n, required=False) or 0.0 for n in ("min_wavelength_m", "max_wavelength_m")]
+    return st.IrregularityRecord(irr, *band, device=row.get("device") or "file import",
+                                 stamp_ns=int(round(time_s * 1e9)), campaign=campaign_label(time_s))
+
+
+def _measured_gauge_and_cross_level(path: Path, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The optional ``gauge_deviation_mm`` and ``cross_level_mm`` columns of an irregularity file
+    (as ``campaign export`` writes them), else None (derived from the rails' alignment and level)."""
+    rows = list(csv.DictReader(path.read_text(encoding="utf-8-sig").splitlines()))
+    if not rows or not {"gauge_deviation_mm", "cross_level_mm"} <= set(rows[0]):
+        return None
+    try:
+        out = tuple(np.array([float(r[c]) for r in rows]) for c in ("gauge_deviation_mm", "cross_level_mm"))
+    except (TypeError, ValueError):
+        raise ValueError(f"{path.name}: a gauge_deviation_mm or cross_level_mm value is not a number") from None
+    if out[0].size != n:
+        raise ValueError(f"{path.name}: {out[0].size} gauge/cross-level rows for {n} chainages")
+    return out
 
 
 def _each(path: Path, rows: list[tuple[int, dict]], build, problems: list[str]) -> list:
@@ -252,13 +289,15 @@ def import_campaign(manifest: str | Path, store: st.CampaignStore, sections_path
     sections_path = Path(sections_path) if sections_path is not None else base / SECTIONS_FILE
     problems: list[str] = []
     rows = _rows(manifest, MANIFEST_COLUMNS, OPTIONAL_MANIFEST_COLUMNS)
-    new_sections = _each(sections_path, _rows(sections_path, SECTION_COLUMNS), _section, problems)
-    sections = {s.section_id: s for s in store.sections()} | {s.section_id: s for s in new_sections}
+    stored = {s.section_id: s for s in store.sections()}
+    new_sections = [_merged(s, stored.get(s.section_id))
+                    for s in _each(sections_path, _rows(sections_path, SECTION_COLUMNS), _section, problems)]
+    sections = stored | {s.section_id: s for s in new_sections}
     records = _each(manifest, rows, lambda r: _measurement(r, base, sections), problems)
     irr_path = Path(irregularities_path) if irregularities_path is not None else base / IRREGULARITIES_FILE
     irregularities = []
     if irregularities_path is not None or irr_path.is_file():
-        irr_rows = _rows(irr_path, IRREGULARITY_COLUMNS, OPTIONAL_MANIFEST_COLUMNS)
+        irr_rows = _rows(irr_path, IRREGULARITY_COLUMNS, OPTIONAL_IRREGULARITY_COLUMNS)
         irregularities = _each(irr_path, irr_rows, lambda r: _irregularity(r, irr_path.parent, sections), problems)
     ids = [m.measurement_id for m in records] + [g.measurement_id for g in irregularities]
     repeated = sorted({i for i in ids if ids.count(i) > 1})
@@ -295,8 +334,8 @@ def _fmt(v) -> str:
 
 
 def export_campaign(store: st.CampaignStore, out: str | Path) -> dict:
-    """Write the store as the import layout into ``out``: ``manifest.csv`` (with ``measurement_id``,
-    so importing it into the same store stores nothing twice), ``sections.csv``,
+    """Write the store as the import layout into ``out``: ``manifest.csv`` (with ``measurement_id``
+    and ``device``, so importing it into the same store stores nothing twice), ``sections.csv``,
     ``irregularities.csv`` (when there are any) and the points as received under ``profiles/`` and
     ``irregularities/`` (two-column CSV, ``y_mm,z_mm``, marked as in the profile frame so that the
     readers take them as they are). Returns the counts."""
@@ -324,7 +363,7 @@ def export_campaign(store: st.CampaignStore, out: str | Path) -> dict:
         mrows.append(["rail" if rail else "wheel", name, m.section_id or "", m.side or "",
                       _fmt(m.chainage_m) if rail else "", _iso(m.stamp_ns * 1e-9),
                       "" if rail else m.vehicle or "", "" if rail else m.wheelset or "",
-                      "" if rail else _fmt(m.diameter_mm), m.nominal_profile, m.measurement_id])
+                      "" if rail else _fmt(m.diameter_mm), m.nominal_profile, m.measurement_id, m.device])
     _write_csv(out / MANIFEST_FILE, MANIFEST_COLUMNS + OPTIONAL_MANIFEST_COLUMNS, mrows)
     irows = []
     for s in sections:
@@ -333,14 +372,17 @@ def export_campaign(store: st.CampaignStore, out: str | Path) -> dict:
             (out / "irregularities").mkdir(exist_ok=True)
             name = f"irregularities/{_file_name(g.measurement_id)}"
             _write_csv(out / name, ("s_m", "lateral_left_mm", "lateral_right_mm", "vertical_left_mm",
-                                    "vertical_right_mm"),
+                                    "vertical_right_mm", "gauge_deviation_mm", "cross_level_mm"),
                        [[repr(float(v)) for v in r] for r in zip(g.chainage_m, g.alignment_left_mm, g.alignment_right_mm,
-                                                                 g.vertical_left_mm, g.vertical_right_mm)])
-            irows.append([s.section_id, name, _iso(rec.stamp_ns * 1e-9), g.measurement_id])
+                                                                 g.vertical_left_mm, g.vertical_right_mm,
+                                                                 g.gauge_deviation_mm, g.cross_level_mm)])
+            irows.append([s.section_id, name, _iso(rec.stamp_ns * 1e-9), g.measurement_id, rec.device,
+                          _fmt(float(rec.min_wavelength_m)), _fmt(float(rec.max_wavelength_m))])
     if irows:
-        _write_csv(out / IRREGULARITIES_FILE, IRREGULARITY_COLUMNS + OPTIONAL_MANIFEST_COLUMNS, irows)
+        _write_csv(out / IRREGULARITIES_FILE, IRREGULARITY_COLUMNS + OPTIONAL_IRREGULARITY_COLUMNS, irows)
     return {"sections": len(srows), "measurements": len(mrows), "irregularities": len(irows)}
 
 
-__all__ = ["IRREGULARITY_COLUMNS", "ImportSummary", "MANIFEST_COLUMNS", "ManifestError", "SECTION_COLUMNS",
+__all__ = ["IRREGULARITY_COLUMNS", "ImportSummary", "MANIFEST_COLUMNS", "ManifestError", "OPTIONAL_IRREGULARITY_COLUMNS",
+           "OPTIONAL_MANIFEST_COLUMNS", "SECTION_COLUMNS",
            "export_campaign", "import_campaign"]

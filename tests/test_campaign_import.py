@@ -125,7 +125,7 @@ def test_export_writes_the_layout_back(campaign_dir, tmp_path):
         assert len(summary.stored) == 5
         counts = export_campaign(s, out)
     assert counts == {"sections": 1, "measurements": 4, "irregularities": 1}
-    assert (out / "manifest.csv").read_text().splitlines()[0].endswith(",nominal,measurement_id")
+    assert (out / "manifest.csv").read_text().splitlines()[0].endswith(",nominal,measurement_id,device")
     # into the same store: every id is already there
     with open_store(store_path) as s:
         again = import_campaign(out / "manifest.csv", s)
@@ -159,3 +159,40 @@ def test_bundled_files_follow_the_documented_schemas(csv_name, schema):
         validator.validate(row)
     with pytest.raises(jsonschema.ValidationError):
         validator.validate({**rows[0], "unknown": "x"})
+
+
+def test_a_store_fed_over_ros_exports_and_reimports_without_change(tmp_path):
+    """The sample bag stored as the ingest stores it (devices, irregularity bands, several traffic
+    fields sections.csv cannot hold): its export imported into the same store adds and changes
+    nothing; into a new store it gives the same measurements."""
+    from railprof_ros import convert as cv
+    from railprof_ros.bags import TOPICS, bag_messages
+    from railprof_ros.typestore import typestore
+
+    ts = typestore()
+    msgs = [(m.msgtype, ts.deserialize_cdr(m.data, m.msgtype))
+            for m in bag_messages(Path(__file__).parents[1] / "bags" / "sample_campaign")[0]]
+    with open_store(tmp_path / "a.sqlite3") as a:
+        sections = {}
+        for t, m in msgs:
+            if t == TOPICS["section_info"][1]:
+                sections[m.section_id] = cv.section_from_msg(m)
+                a.put_section(sections[m.section_id])
+        for t, m in msgs:
+            if t == cv.RAIL:
+                a.add_measurement(cv.rail_to_store(m, cv.rail_from_msg(m, sections, dropouts=True),
+                                                   sections[m.section_id]))
+            elif t == cv.WHEEL:
+                a.add_measurement(cv.wheel_to_store(m, cv.wheel_from_msg(m, dropouts=True)))
+            elif t == TOPICS["track_irregularity"][1]:
+                a.add_irregularity(cv.irregularity_to_store(m, cv.irregularity_from_msg(m, sections)))
+        before = a.sections()
+        assert export_campaign(a, tmp_path / "out") == {"sections": 3, "measurements": 60, "irregularities": 6}
+        again = import_campaign(tmp_path / "out" / "manifest.csv", a)
+        assert (len(again.stored), len(again.duplicates), again.conflicts) == (0, 66, ())
+        assert a.sections() == before  # line, grade, start chainage, the traffic's vehicle type and speed kept
+        with open_store(tmp_path / "b.sqlite3") as b:
+            assert len(import_campaign(tmp_path / "out" / "manifest.csv", b).stored) == 66
+            for m in a.measurements():
+                n = b.measurement(m.measurement_id)
+                assert n.content_hash() == m.content_hash() and n.device == m.device
