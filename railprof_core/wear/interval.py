@@ -179,7 +179,7 @@ def first_crossing(passes: np.ndarray, values: np.ndarray, limit: float) -> floa
         return None
     i = int(over[0])
     if i == 0:
-        return 0.0
+        return float(passes[0])
     v0, v1 = values[i - 1], values[i]
     return float(passes[i - 1] + (limit - v0) / (v1 - v0) * (passes[i] - passes[i - 1]))
 

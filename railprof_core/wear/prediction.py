@@ -59,11 +59,13 @@ SEED003_REGION_IN_CURVE_M = 25.0
 """Part of that region assumed inside the circular curve (the seed does not say; 20 m of transition precede it)."""
 PATCH_CHUNK = 800
 """FASTSIM patches per batch (bounds the memory of the 40 × 40 fields)."""
-RATE_TOL = 0.3
-"""Relative change of the peak wear per pass between consecutive steps within which adaptive steps
-grow (:class:`WearSettings`). Quick runs of LM on CHN60 worn at the gauge corner on R300 change it
-by 0.77–1.35× from one step to the next even with 0.02 mm steps, a tenth of the advisor's: that
-scatter is the dynamics', smaller steps do not remove it."""
+RATE_TOL = 0.1
+"""Relative change of the worn area per pass between consecutive steps within which adaptive steps
+grow (:class:`WearSettings`). The area (both rails, all sections) rather than the deepest point:
+on quick runs of LM on CHN60 with a 5 mm gauge-corner lens on R300 (FRA class 6), steps of
+0.0125 mm change the peak depth per pass by 0.23–2.7× from one step to the next (the contact
+moves between the two bands), the area by 0.98–1.04× in 8 of 11 steps; 10 % lets the steps grow
+there and stops them where the area jumps (0.84–1.32× in the others)."""
 
 
 @dataclass(frozen=True)
@@ -94,14 +96,14 @@ class WearSettings:
     after 1/k times the passes (tests/test_wear_calibration.py).
     ``depth_cap_mm``: adaptive steps (:func:`step_depth_mm`), None for a fixed depth: the first
     step removes ``max_depth_per_step_mm`` at its deepest point (the small run-in depth), and each
-    next step doubles that depth, up to this cap, when the peak wear per pass on the current
-    profiles agrees within ``rate_tol`` (relative) with the peak of the previous step's profiles
-    (the profile has run in), halves it, down to the first depth, when they differ by about twice
-    that (the profile changes fast), and keeps it otherwise. The rule sees depths and
-    ratios of wear per pass only, never passes, so a scaled law still runs through the same
-    profiles. Agreement: the ratio of the two peaks within [1/(1 + tol), 1 + tol]; fast change:
-    outside [1/(1 + tol)², (1 + tol)²]. ``rate_tol`` (default :data:`RATE_TOL`) sits above the step-to-step scatter of the
-    wear per pass that small steps do not remove (it comes from the dynamics' contacts)."""
+    next step doubles that depth, up to this cap, when the worn area per pass (both rails, all
+    sections) on the current profiles agrees within ``rate_tol`` (relative) with that of the
+    previous step's profiles (the profile has run in), halves it, down to the first depth, when
+    they differ by about twice that (the profile changes fast), and keeps it otherwise: the ratio
+    within [1/(1 + tol), 1 + tol] grows, outside [1/(1 + tol)², (1 + tol)²] shrinks. The rule sees
+    depths and ratios of wear per pass only, never passes, so a law scaled by k (on both rails)
+    still runs through the same profiles after 1/k of the passes. ``rate_tol``: default
+    :data:`RATE_TOL`, with its measurement."""
 
     passes_per_step: float = 2500.0
     max_depth_per_step_mm: float | None = None
@@ -487,15 +489,15 @@ def _step_contacts(run: _Run, arcs_now, whole: WheelRailTable, progress: Callabl
     return sim.contacts[a.sample, a.wheelset], a.section, a.weight, time.perf_counter() - t0
 
 
-def step_depth_mm(settings: WearSettings, done: list[WearStep], peak_per_pass_mm: float) -> float:
+def step_depth_mm(settings: WearSettings, done: list[WearStep], area_per_pass_mm2: float) -> float:
     """Deepest wear (mm) of the next depth-sized step: ``settings.max_depth_per_step_mm``, or with
     ``depth_cap_mm`` the adaptive rule of :class:`WearSettings` from the last step of ``done`` and
-    the peak of the (averaged) wear per pass on the current profiles, ``peak_per_pass_mm``."""
+    the worn area per pass (mm², both rails, all sections) on the current profiles."""
     first, cap = settings.max_depth_per_step_mm, settings.depth_cap_mm
     last = done[-1] if done else None
     if cap is None or last is None or last.depth_mm is None:
         return first
-    change = abs(math.log(peak_per_pass_mm * last.passes / last.depth_mm))  # peak per pass now / the last step's
+    change = abs(math.log(area_per_pass_mm2 * last.passes / float(np.sum(last.area_applied_mm2))))  # now / last step
     tol = math.log1p(settings.rate_tol)
     if change <= tol:
         return min(2.0 * last.depth_mm, cap)
@@ -562,7 +564,7 @@ def _one_step(run: _Run, whole: WheelRailTable, progress: Callable[[float], None
     if st.max_depth_per_step_mm is not None:  # sized on the depth the update applies: after the moving average
         averaged = np.concatenate([moving_average(acc[r, j, :a.s_mm.size], a.step_mm, st.average_width_mm)
                                    for r in (LEFT, RIGHT) for j, a in enumerate(arcs_now[r])])
-        passes = passes_for_max_depth(averaged, step_depth_mm(st, run.steps, float(averaged.max())))
+        passes = passes_for_max_depth(averaged, step_depth_mm(st, run.steps, float(averaged.sum()) * st.arc_step_mm))
     n_sec = run.sections_route_m.size
     rec = {k: np.zeros((2, n_sec)) for k in ("applied", "unsmoothed", "area", "error", "peak")}
     new_arcs, applied = [[], []], [[], []]

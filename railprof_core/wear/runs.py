@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
@@ -16,9 +17,14 @@ from ..dynamics.vehicle import GRAVITY_M_S2, vehicle_preset
 from ..profiles import ProfileKind
 from ..profiles.resolve import load_profile
 from . import checkpoint
-from .interval import MaintenanceLimits, maintenance_interval
+from .interval import MaintenanceInterval, MaintenanceLimits, default_horizon_passes, maintenance_interval, run_to_limit
 from .prediction import WearPrediction, WearSettings, predict_rail_wear
 from .wearmap import wear_map
+
+TO_LIMIT_DEPTH_MM = (0.05, 0.2)
+"""First depth and cap (mm at the deepest point) of the adaptive steps of a run to the limit: the
+advisor's two depths per step (:data:`railprof_core.advice.recommend.WEAR_DEPTH_PER_STEP_MM`), the
+small one while the profile runs in, the large one once its wear per pass has settled."""
 
 
 def curve_section(radius_m: float, cant_mm: float, curve_length_m: float, transition_length_m: float,
@@ -33,10 +39,12 @@ def curve_section(radius_m: float, cant_mm: float, curve_length_m: float, transi
                    traffic=(Traffic(vehicle, passes_per_day, 4, axle, speed_kmh),))
 
 
-def result_json(pred: WearPrediction, limits: MaintenanceLimits = MaintenanceLimits()) -> dict:
-    """The JSON of `railprof wear`: per-step rows, the interval (days null without a traffic volume),
+def result_json(pred: WearPrediction, limits: MaintenanceLimits = MaintenanceLimits(),
+                interval: MaintenanceInterval | None = None) -> dict:
+    """The JSON of `railprof wear`: per-step rows, the interval (days null without a traffic volume;
+    ``interval``, e.g. of :func:`run_to_limit`, else :func:`maintenance_interval` under ``limits``),
     the run's settings and timing."""
-    iv = maintenance_interval(pred, limits)
+    iv = interval or maintenance_interval(pred, limits)
     return {
         "steps": pred.summary(),
         "interval": iv.to_dict(),
@@ -69,11 +77,16 @@ def wear_job(vehicle: str, wheel: str, rail: str, radius_m: float, cant_mm: floa
              axle_load_kn: float | None = None, save: str | None = None, resume: str | None = None,
              plot: str | None = None, progress: Callable[[int, float], None] | None = None,
              dynamics_zones: int = 5, wheel_wear_fleet_vehicles: int | None = None,
-             limits: MaintenanceLimits = MaintenanceLimits()) -> dict:
+             limits: MaintenanceLimits = MaintenanceLimits(), horizon_years: float | None = None) -> dict:
     """Run the prediction for named or file profiles and return :func:`result_json` (plus files:
     ``save``/``resume`` directory with the checkpoint, wear.json, worn_high/low.csv and the 3-D map
     wear_map.npz (depth_mm: steps + 1 × rails [left, right] × sections × y_mm); ``plot`` PNG).
-    ``limits``: those of the interval."""
+    ``limits``: those of the interval. ``horizon_years``: run to the first limit instead
+    (:func:`run_to_limit`, within this many years of the traffic; adaptive steps
+    :data:`TO_LIMIT_DEPTH_MM`; ``steps`` is the step budget; not checkpointed, so no ``resume``)."""
+    if horizon_years is not None and resume is not None:
+        raise ParameterError("a run to the limit is not checkpointed and cannot be resumed: run it again "
+                             "without --resume")
     if resume is not None and not checkpoint.holds_state(resume):
         raise ParameterError(f"--resume {resume}: no checkpoint there ({checkpoint.STATE_JSON}, {checkpoint.STATE_NPZ}); "
                              "give the --save directory of an earlier run, or start one with --save")
@@ -91,9 +104,16 @@ def wear_job(vehicle: str, wheel: str, rail: str, radius_m: float, cant_mm: floa
     hi = load_profile(rail_high or rail, ProfileKind.RAIL)
     lo = load_profile(rail_low or rail, ProfileKind.RAIL)
     directory = resume or save
-    pred = predict_rail_wear(section, w, hi, lo, steps=steps, quick=quick, settings=settings,
-                             checkpoint_dir=directory, resume=resume is not None, progress=progress)
-    out = result_json(pred, limits)
+    if horizon_years is None:
+        pred = predict_rail_wear(section, w, hi, lo, steps=steps, quick=quick, settings=settings,
+                                 checkpoint_dir=directory, resume=resume is not None, progress=progress)
+        out = result_json(pred, limits)
+    else:
+        first, cap = TO_LIMIT_DEPTH_MM
+        pred, iv = run_to_limit(section, w, hi, lo, limits, default_horizon_passes(section, horizon_years),
+                                settings=replace(settings, max_depth_per_step_mm=first, depth_cap_mm=cap), quick=quick,
+                                max_steps=steps, progress=progress)
+        out = result_json(pred, limits, iv) | {"horizon_years": horizon_years}
     out["wall_s"] = time.perf_counter() - t0
     if directory is not None:
         d = Path(directory)

@@ -42,21 +42,27 @@ def parse_limits(items: list[str] | None):
 
 def cmd_wear(args) -> int:
     """Rail wear over traffic on a curve and the maintenance interval (railprof_core.wear, seed 003)."""
+    from railprof_core.errors import ParameterError
+    from railprof_core.wear.interval import MAX_STEPS
     from railprof_core.wear.runs import wear_job
 
     limits = parse_limits(args.limit)
+    horizon_years = args.horizon_years if args.to_limit else None
+    if args.to_limit and not args.passes_per_day > 0.0:
+        raise ParameterError("--to-limit: give --passes-per-day, the traffic that sets the horizon in years")
+    steps = args.steps if args.steps is not None else (MAX_STEPS if args.to_limit else 5)
 
     def bar(step: int, fraction: float) -> None:
         if not args.json:
             n = int(40 * fraction)
-            print(f"\rstep {step}/{args.steps} [{'#' * n}{'.' * (40 - n)}] {100 * fraction:5.1f} %", end="",
+            print(f"\rstep {step}/{steps} [{'#' * n}{'.' * (40 - n)}] {100 * fraction:5.1f} %", end="",
                   file=sys.stderr, flush=True)
 
     out = wear_job(args.vehicle, args.wheel, args.rail, args.curve_radius, args.cant_mm, args.curve_length,
-                   args.transition_length, args.speed_kmh, args.steps, args.passes_per_step, args.law,
+                   args.transition_length, args.speed_kmh, steps, args.passes_per_step, args.law,
                    args.rail_high, args.rail_low, args.irregularity, args.seed, args.quick, args.material,
                    args.passes_per_day, args.axle_load_kn, args.save, args.resume, args.plot, bar,
-                   args.dynamics_zones, args.wheel_wear_fleet, limits)
+                   args.dynamics_zones, args.wheel_wear_fleet, limits, horizon_years)
     if not args.json:
         print(file=sys.stderr)
     if args.json:
@@ -67,7 +73,10 @@ def cmd_wear(args) -> int:
                   f"{r['worn_area_mm2_low']:.3f} mm², max depth high {r['max_depth_mm_high']:.3f} / low "
                   f"{r['max_depth_mm_low']:.3f} mm")
         iv = out["interval"]
-        if iv["limit"] is None:
+        if iv["beyond_horizon_passes"] is not None:
+            print(f"interval: beyond {horizon_years:g} years ({iv['beyond_horizon_passes']:.0f} passes): no limit "
+                  "reached within the horizon")
+        elif iv["limit"] is None:
             print("no limit reached, none extrapolated")
         else:
             days = "" if iv["days"] is None else f", {iv['days']:.0f} days"
@@ -84,7 +93,12 @@ def add_parsers(sub) -> None:
     add_curve_arguments(we, "fleet (mean) wheel: standard name or profile file", 600.0,
                          "signed radius (m), > 0 curving left", 70.0, 55.0, 40.0)
     we.add_argument("--speed-kmh", type=float, default=60.0)
-    we.add_argument("--steps", type=int, default=5, help="update steps")
+    we.add_argument("--steps", type=int, help="update steps (default 5; with --to-limit the step budget, default "
+                    "railprof_core.wear.interval.MAX_STEPS)")
+    we.add_argument("--to-limit", action="store_true",
+                    help="run until the first limit is crossed (adaptive steps by depth), within --horizon-years "
+                    "of the traffic (--passes-per-day); not checkpointed")
+    we.add_argument("--horizon-years", type=float, default=10.0, help="horizon of --to-limit (years of traffic)")
     we.add_argument("--passes-per-step", type=float, default=2500.0, help="vehicle passes per step (seed 003 eq. 13)")
     we.add_argument("--law", choices=("archard", "tgamma-u75v", "tgamma-usfd"), default="tgamma-u75v")
     we.add_argument("--material", default="U75V", help="rail steel (R260, R350HT, U75V)")
