@@ -85,6 +85,13 @@ def test_speed_outside_the_model_range_is_refused_before_the_kernel(wheelset_mod
         simulate(wheelset_model, tangent_route(60.0), speed, distance_m=2.0)
 
 
+@pytest.mark.parametrize("change", [{"fastsim_grid": (0, 0)}, {"fastsim_grid": (10, 10**6)}, {"max_iter": 0},
+                                    {"tol": math.nan}, {"shear_modulus_pa": 0.0}, {"dt_s": 1.0}])
+def test_settings_that_a_kernel_cannot_take_are_refused(change):
+    with pytest.raises(DynamicsError):
+        Settings(**change)
+
+
 def test_short_run_in_range(wheelset_model):
     run = simulate(wheelset_model, tangent_route(60.0), 20.0, settings=Settings(dt_s=2e-4), distance_m=2.0)
     assert np.all(np.isfinite(run.x)) and run.wheel_load_n[-1].sum() > 0.0

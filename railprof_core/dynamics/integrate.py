@@ -65,6 +65,13 @@ class Settings:
             raise DynamicsError(f"friction coefficient {self.mu!r} must be in (0, 1]")
         if not self.record_step_m > 0.0:
             raise DynamicsError("record step must be positive (m)")
+        if not (0.0 < self.tol < 1.0 and self.max_iter >= 1):
+            raise DynamicsError(f"fixed-point tolerance {self.tol!r} must be in (0, 1) and iterations {self.max_iter!r} >= 1")
+        if len(self.fastsim_grid) != 2 or not all(2 <= n <= 100 for n in self.fastsim_grid):
+            raise DynamicsError(f"FASTSIM grid {self.fastsim_grid!r}: give (nx, ny), each 2 … 100")
+        if not (1e6 <= self.shear_modulus_pa <= 1e12 and self.contact_damping_ns_per_m >= 0.0):
+            raise DynamicsError(f"shear modulus {self.shear_modulus_pa!r} Pa must be in [1e6, 1e12] and contact damping "
+                                f"{self.contact_damping_ns_per_m!r} N·s/m >= 0")
 
 
 @dataclass(frozen=True)
