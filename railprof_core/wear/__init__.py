@@ -27,7 +27,14 @@ contact jump, Δr of the fleet wheel on the mean profiles), ``summary()`` (the C
 rails are indexed 0 = left, 1 = right, ``high``/``low`` give the indices. ``wear_map(pred)`` → the
 3-D map (steps × rails × sections × lateral y). ``maintenance_interval(pred, limits, reference)`` →
 ``MaintenanceInterval`` (passes, MGT, days until the first limit, which one, extrapolated or not).
-Both functions are pure functions of their inputs (deterministic; FRA irregularities take a seed).
+``run_to_limit(section, wheels, rail_high, rail_low, limits, horizon_passes=None, *, settings, quick,
+reference, placed_as, extra_limits=(), max_steps=300) -> (WearPrediction, MaintenanceInterval)``
+runs the loop (``predict_rail_wear(..., until=...)``) until the first limit is crossed or the
+horizon (default 10 years of the section's traffic) is reached: the interval lies within the
+simulated states, or ``beyond_horizon_passes`` says the horizon came first; ``ExtraLimit(name,
+limit, value(prediction, state))`` adds a caller's limit; more than ``max_steps`` raises
+``BudgetError``. Adaptive steps: ``WearSettings(max_depth_per_step_mm=first, depth_cap_mm=cap)``.
+These functions are pure functions of their inputs (deterministic; FRA irregularities take a seed).
 Options (``WearSettings``): ``law`` ('tgamma-u75v' as seed 003, 'archard' with Jendel's map,
 'tgamma-usfd'), ``max_depth_per_step_mm`` (update by depth instead of passes), ``irregularity``
 ('class6' …), ``dynamics_zones``, ``wheel_wear_fleet_vehicles`` (mean fleet wheel wear, off by
@@ -37,7 +44,15 @@ default as in seed 003), ``region_m``; limits (``MaintenanceLimits``) cite their
 
 from .checkpoint import restore as restore_checkpoint, save as save_checkpoint
 from .indices import nadal_limit, surface_fatigue_index, wear_number_n
-from .interval import LimitCrossing, MaintenanceInterval, MaintenanceLimits, maintenance_interval
+from .interval import (
+    ExtraLimit,
+    LimitCrossing,
+    MaintenanceInterval,
+    MaintenanceLimits,
+    default_horizon_passes,
+    maintenance_interval,
+    run_to_limit,
+)
 from .laws import (
     PatchWear,
     archard_depth_mm,
@@ -60,6 +75,7 @@ __all__ = [
     "QUICK",
     "ArcProfile",
     "ContactState",
+    "ExtraLimit",
     "LimitCrossing",
     "MaintenanceInterval",
     "MaintenanceLimits",
@@ -72,6 +88,7 @@ __all__ = [
     "arc_resample",
     "archard_depth_mm",
     "assign_samples",
+    "default_horizon_passes",
     "friction_work_n_mm2",
     "jendel_wear_coefficient",
     "maintenance_interval",
@@ -81,6 +98,7 @@ __all__ = [
     "predict_rail_wear",
     "remove_along_normal",
     "restore_checkpoint",
+    "run_to_limit",
     "save_checkpoint",
     "sliding_distance_mm",
     "surface_fatigue_index",

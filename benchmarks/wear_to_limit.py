@@ -1,0 +1,54 @@
+"""A run to the limit with adaptive steps (issue 13 §3): quick mode, the sample line's S1-R300 curve.
+
+S1-R300 of :func:`railprof_core.campaign.sample.sample_sections` (R300, 120 mm cant, 1440 passes a
+day of 137.3 kN axles at 50 km/h), LM on CHN60 worn as the sample's parametric wear (high rail: a
+5 mm cos² lens at the gauge corner, 2.91 mm of side wear at the gauge point, and 0.1 mm on the
+crown; low rail 0.2 mm on the crown), Tγ/A U75V, no irregularity, one core, after JIT warm-up. The
+wear loop runs until the side wear of the high rail reaches 3.5 mm (0.6 mm more; the other limits
+off) with the adaptive steps of `railprof wear --to-limit` (:data:`railprof_core.wear.runs.TO_LIMIT_DEPTH_MM`,
+0.05 mm first, 0.2 mm cap), and again with both halved. Prints one JSON object: per run the wall
+time, steps taken, their depths and the interval (passes, MGT, days); ``halving_change_percent``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+from railprof_core.campaign.sample import sample_sections  # noqa: E402
+from railprof_core.optimise.synthetic import lens_wear  # noqa: E402
+from railprof_core.profiles import standard_profile  # noqa: E402
+from railprof_core.wear import WearSettings, predict_rail_wear  # noqa: E402
+from railprof_core.wear.interval import MaintenanceLimits, run_to_limit  # noqa: E402
+from railprof_core.wear.runs import TO_LIMIT_DEPTH_MM  # noqa: E402
+
+SECTION = sample_sections()[0]
+CHN, LM = standard_profile("CHN60"), standard_profile("LM")
+HIGH = lens_wear(lens_wear(CHN, -30.0, 24.0, 5.0, "side wear"), -5.0, 60.0, 0.1, "crown wear")
+LOW = lens_wear(CHN, -5.0, 60.0, 0.2, "crown wear")
+LIMITS = MaintenanceLimits(side_wear_mm=3.5, vertical_wear_mm=50.0, total_wear_mm=None, conicity_band=(0.0, 10.0),
+                           rrd_tolerance_mm=100.0, contact_jump_mm=100.0)
+
+
+def _run(first_mm: float, cap_mm: float) -> dict:
+    t0 = time.perf_counter()
+    pred, iv = run_to_limit(SECTION, LM, HIGH, LOW, LIMITS, quick=True, reference=(CHN, CHN),
+                            settings=WearSettings(max_depth_per_step_mm=first_mm, depth_cap_mm=cap_mm))
+    return {"first_depth_mm": first_mm, "depth_cap_mm": cap_mm, "wall_s": time.perf_counter() - t0,
+            "steps": len(pred.steps), "depths_mm": [round(s.depth_mm, 6) for s in pred.steps],
+            "interval": {k: iv.to_dict()[k] for k in ("passes", "mgt", "days", "limit", "beyond_horizon_passes")}}
+
+
+def main() -> None:
+    predict_rail_wear(SECTION, LM, HIGH, LOW, steps=1, quick=True)  # JIT warm-up
+    runs = [_run(*TO_LIMIT_DEPTH_MM), _run(*(0.5 * d for d in TO_LIMIT_DEPTH_MM))]
+    a, b = (r["interval"]["passes"] for r in runs)
+    print(json.dumps({"section": SECTION.section_id, "side_wear_limit_mm": LIMITS.side_wear_mm, "runs": runs,
+                      "halving_change_percent": 100.0 * (b - a) / a if a and b else None}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
