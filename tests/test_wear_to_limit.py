@@ -67,6 +67,7 @@ def test_adaptive_rule_exact_cases():
     assert step_depth_mm(st, last, 2.0e-3 / 1.25) == 0.05  # ÷1.25 beyond 1.1²: halved
     assert step_depth_mm(st, [_step(1000.0, 2.0, 0.3)], 2.0e-3) == 0.4  # doubled up to the cap
     assert step_depth_mm(st, [_step(1000.0, 2.0, 0.05)], 1.0e-3) == 0.05  # halved down to the first depth
+    assert step_depth_mm(st, last, 0.0) == 0.05  # no wear now: the first depth (and the sizing's own error)
     fixed = WearSettings(max_depth_per_step_mm=0.05)
     assert step_depth_mm(fixed, last, 2.0e-3) == 0.05  # no cap: the fixed depth
     with pytest.raises(ParameterError, match="depth cap"):

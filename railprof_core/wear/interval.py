@@ -329,17 +329,18 @@ def run_to_limit(section: Section, wheels: Profile, rail_high: Profile, rail_low
     extra = {e.name: e for e in extra_limits}
     states: list[dict] = []
 
+    crossed = []
+
     def stop(pred) -> bool:
-        """Values of the new states; True once the last one crosses a limit or the horizon."""
+        """Values of the new states; True once a state crosses a limit or the run the horizon."""
         target = _rrd_target(limits, pred)
         for p in range(len(states), len(pred.arcs)):
             values = _state_values(pred, p, limits, reference, target)
             values.update({name: float(e.value(pred, p)) for name, e in extra.items()})
             states.append(values)
-        last = states[-1]
-        crossed = any(threshold is not None and exceed(np.array([last[name]]))[0] >= threshold
-                      for name, _, threshold, exceed, _ in checks)
-        return crossed or pred.cumulative_passes[-1] >= horizon
+            crossed.extend(name for name, _, threshold, exceed, _ in checks
+                           if threshold is not None and exceed(np.array([values[name]]))[0] >= threshold)
+        return bool(crossed) or pred.cumulative_passes[-1] >= horizon
 
     pred = predict_rail_wear(section, wheels, rail_high, rail_low, steps=int(max_steps), quick=quick, settings=settings,
                              progress=progress, placed_as=placed_as, until=stop)

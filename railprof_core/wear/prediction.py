@@ -495,9 +495,10 @@ def step_depth_mm(settings: WearSettings, done: list[WearStep], area_per_pass_mm
     the worn area per pass (mm², both rails, all sections) on the current profiles."""
     first, cap = settings.max_depth_per_step_mm, settings.depth_cap_mm
     last = done[-1] if done else None
-    if cap is None or last is None or last.depth_mm is None:
-        return first
-    change = abs(math.log(area_per_pass_mm2 * last.passes / float(np.sum(last.area_applied_mm2))))  # now / last step
+    last_area = float(np.sum(last.area_applied_mm2)) if last is not None else 0.0
+    if cap is None or last is None or last.depth_mm is None or not (area_per_pass_mm2 > 0.0 and last_area > 0.0):
+        return first  # (no wear now: the step cannot be sized, passes_for_max_depth says so)
+    change = abs(math.log(area_per_pass_mm2 * last.passes / last_area))  # per pass now / in the last step
     tol = math.log1p(settings.rate_tol)
     if change <= tol:
         return min(2.0 * last.depth_mm, cap)
