@@ -127,8 +127,32 @@ class PairContact:
 
 
 @dataclass(frozen=True)
+class LawScale:
+    """The scale of the wear law per rail (high, low) fitted to the section's measured history
+    (:mod:`railprof_core.advice.hindcast`) with its 10–90 % bands, or 1 when uncalibrated;
+    ``source`` says which campaigns it came from, or why there is none."""
+
+    high: float = 1.0
+    low: float = 1.0
+    band_high: tuple[float, float] = (1.0, 1.0)
+    band_low: tuple[float, float] = (1.0, 1.0)
+    calibrated: bool = False
+    source: str = "uncalibrated: one campaign only"
+
+    @property
+    def factors(self) -> tuple[float, float]:
+        return (self.high, self.low)
+
+    def to_dict(self) -> dict:
+        return {"calibrated": self.calibrated, "source": self.source,
+                "high": {"factor": self.high, "band": list(self.band_high)},
+                "low": {"factor": self.low, "band": list(self.band_low)}}
+
+
+@dataclass(frozen=True)
 class SectionDiagnosis:
-    """Everything measured about one section, ready for the design step."""
+    """Everything measured about one section, ready for the design step; ``law``: the calibrated
+    wear law (set by the advice once the hindcast has run)."""
 
     section: Section
     high_side: Side
@@ -139,6 +163,7 @@ class SectionDiagnosis:
     new: PairContact
     fleet_conicity: tuple[float, ...]
     notes: tuple[str, ...]
+    law: LawScale = LawScale()
 
 
 def high_side_of(section: Section) -> Side:
@@ -146,17 +171,28 @@ def high_side_of(section: Section) -> Side:
     return Side.LEFT if section.role(Side.LEFT) is RailRole.HIGH or section.radius_m == 0.0 else Side.RIGHT
 
 
-def _envelope(profiles: list[Profile], name: str) -> Profile:
-    """Pointwise deepest (largest z) surface of profiles on their common lateral range."""
+def _combined(profiles: list[Profile], name: str, how: str) -> Profile:
+    """Pointwise ``how`` ("deepest": largest z; "mean") of profiles on their common lateral range."""
     lo = max(p.y_mm[0] for p in profiles)
     hi = min(p.y_mm[-1] for p in profiles)
     if not hi - lo > 10.0:
         raise ProfileError(f"the measured profiles of {name} share only {max(hi - lo, 0.0):.1f} mm of lateral range")
     y = np.arange(math.ceil(lo / ENVELOPE_STEP_MM), math.floor(hi / ENVELOPE_STEP_MM) + 1) * ENVELOPE_STEP_MM
-    z = np.max([np.interp(y, p.y_mm, p.z_mm) for p in profiles], axis=0)
-    base = profiles[0]
-    return base.replace(y_mm=y, z_mm=z, name=name, source=f"envelope of {len(profiles)} aligned measurements",
-                        meta={"n_measurements": len(profiles)})
+    zs = [np.interp(y, p.y_mm, p.z_mm) for p in profiles]
+    z = np.max(zs, axis=0) if how == "deepest" else np.mean(zs, axis=0)
+    what = "envelope" if how == "deepest" else "mean"
+    return profiles[0].replace(y_mm=y, z_mm=z, name=name, source=f"{what} of {len(profiles)} aligned measurements",
+                               meta={"n_measurements": len(profiles)})
+
+
+def _envelope(profiles: list[Profile], name: str) -> Profile:
+    """Pointwise deepest (largest z) surface of profiles on their common lateral range."""
+    return _combined(profiles, name, "deepest")
+
+
+def mean_profile(profiles: list[Profile], name: str) -> Profile:
+    """Pointwise mean of profiles on their common lateral range (the hindcast's rail of a campaign)."""
+    return _combined(profiles, name, "mean")
 
 
 def smoothed(profile: Profile, sigma_mm: float = SMOOTHING_SIGMA_MM) -> Profile:
@@ -185,7 +221,7 @@ def _with_nominal_field_side(profile: Profile, nominal: Profile) -> Profile:
                            z_mm=np.concatenate((profile.z_mm, nominal.z_mm[tail] + offset)), meta=meta)
 
 
-def _aligned(m: RailMeasurement, nominal: Profile) -> tuple[Profile, float]:
+def aligned_measurement(m: RailMeasurement, nominal: Profile) -> tuple[Profile, float]:
     """Cleaned, aligned to the nominal rail on the field side and smoothed; with the alignment's RMS
     residual (mm). A profile that does not reach the field-side region is kept where its reader
     placed it and completed by :func:`_with_nominal_field_side`; its residual is then the RMS
@@ -204,7 +240,7 @@ def _aligned(m: RailMeasurement, nominal: Profile) -> tuple[Profile, float]:
     return smoothed(a.profile), a.rms_mm
 
 
-def _campaigns(measurements: tuple[RailMeasurement, ...]) -> list[list[RailMeasurement]]:
+def campaign_groups(measurements: tuple[RailMeasurement, ...]) -> list[list[RailMeasurement]]:
     """Measurements grouped into campaigns, newest first (gaps > :data:`CAMPAIGN_GAP_DAYS`)."""
     ms = sorted(measurements, key=lambda r: r.time_s, reverse=True)
     groups: list[list[RailMeasurement]] = []
@@ -227,15 +263,15 @@ def rail_state(section: Section, side: Side, measurements: tuple[RailMeasurement
         nominal = standard_profile(section.rail_profile)
     except RailprofError as exc:
         raise AdviceInputError(f"section {section.section_id!r}: nominal rail {section.rail_profile!r}: {exc}") from None
-    groups = _campaigns(mine)
+    groups = campaign_groups(mine)
     latest = sorted(groups[0], key=lambda m: m.chainage_m)
-    aligned = [_aligned(m, nominal) for m in latest]
+    aligned = [aligned_measurement(m, nominal) for m in latest]
     profiles = [a[0] for a in aligned]
     base = _envelope(profiles, f"{section.section_id} {role.value} rail (measured)")
     wear = wear_measures(base, nominal)
     previous, rate = None, None
     if len(groups) > 1:
-        prev_profiles = [_aligned(m, nominal)[0] for m in groups[1]]
+        prev_profiles = [aligned_measurement(m, nominal)[0] for m in groups[1]]
         previous = wear_measures(_envelope(prev_profiles, f"{label} (previous)"), nominal)
         days = (np.mean([m.time_s for m in latest]) - np.mean([m.time_s for m in groups[1]])) / 86400.0
         mgt = days * section.mgt_per_day()
@@ -357,6 +393,6 @@ def diagnose_section(campaign: Campaign, section: Section, *, y_mm: np.ndarray, 
     return SectionDiagnosis(section, high_side, rails, fleet, track, current, new, tuple(spread), tuple(notes))
 
 
-__all__ = ["AdviceInputError", "CAMPAIGN_GAP_DAYS", "Fleet", "NOMINAL_WHEEL_FOR_RAIL", "PairContact", "RailState",
-           "SectionDiagnosis", "diagnose_section", "fleet_of", "high_side_of", "pair_contact", "rail_state",
-           "tread_jumps"]
+__all__ = ["AdviceInputError", "CAMPAIGN_GAP_DAYS", "Fleet", "LawScale", "NOMINAL_WHEEL_FOR_RAIL", "PairContact", "RailState",
+           "SectionDiagnosis", "aligned_measurement", "campaign_groups", "diagnose_section", "fleet_of", "high_side_of",
+           "mean_profile", "pair_contact", "rail_state", "tread_jumps"]

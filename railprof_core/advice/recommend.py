@@ -29,7 +29,7 @@ from ..optimise.schemes import (JUMP_RESOLUTION_MM, WEAR_RESOLUTION, ControlPoin
 from ..optimise.targets import TargetRRD, seed000_targets
 from ..profiles import Profile
 from ..wear import MaintenanceInterval, MaintenanceLimits, WearSettings, maintenance_interval, predict_rail_wear, wear_map
-from ..wear.interval import LimitCrossing, first_crossing
+from ..wear.interval import ExtraLimit, LimitCrossing, default_horizon_passes, first_crossing, run_to_limit
 from .diagnose import ENVELOPE_STEP_MM, PairContact, SectionDiagnosis, pair_contact, smoothed, tread_jumps
 
 CONICITY_LIMITS = ((60.0, None), (120.0, 0.40), (160.0, 0.35), (230.0, 0.30), (math.inf, 0.25))
@@ -71,12 +71,12 @@ class AdviceParameters:
     (with ``verify_crown`` the crown start itself too, the least grinding that removes the jump;
     the start is the least-wearing of ``crown_candidates`` crowns, :func:`crown_starts`),
     and the one with the least predicted wear (:class:`~railprof_core.optimise.schemes.WearRate`)
-    is chosen (seed 000 §5.2). Wear: the intervals by ``wear_steps`` update steps of the wear
-    engine, its quick settings with ``quick_mode``, ``wear_zones`` knots of the dynamics' chainage
-    table (the wear engine's default 5 follows the profiles' variation along seed 003's 45 m region;
-    the advisor starts every wear section from the same averaged measurement, so 2 knots follow
-    what variation the wear builds, at one table build, about 0.6 s, per knot and step); the comparison of the candidates' wear with the current rails' by
-    :func:`check_wear` with ``compare`` (quick settings, finer steps).
+    is chosen (seed 000 §5.2). Wear: the law calibrated to the section's measured history when
+    ``hindcast`` and two campaigns or more (:mod:`.hindcast`); the comparison of the candidates'
+    wear with the current rails' by :func:`check_wear` (``wear_steps`` fine steps of the wear
+    engine's quick settings); the intervals of the current, recommended and standard-template rails
+    run to the first limit or ``horizon_years`` (:func:`interval_to_limit`, adaptive steps up to
+    ``interval_depth_cap_mm``, at most ``interval_max_steps``).
     """
 
     max_removal_mm: float = 2.5
@@ -103,17 +103,20 @@ class AdviceParameters:
     verify_crown: bool = True
     crown_candidates: int = 2
     wear_steps: int = 2
-    wear_zones: int = 2
     quick_mode: bool = False
+    hindcast: bool = True
+    horizon_years: float = 10.0
+    interval_depth_cap_mm: float = 0.25
+    interval_max_steps: int = 80
 
     @classmethod
     def quick(cls) -> "AdviceParameters":
         """Fewer MARS evaluations, a shorter simulated curve and coarser steps, one verified
-        candidate (not the crown) and one crown start, the wear engine's quick settings; the intervals then come from
-        the wear comparison's predictions (:func:`check_wear` with ``compare``)."""
+        candidate (not the crown) and one crown start, no hindcast (the law uncalibrated), coarser
+        steps to the limit."""
         return cls(mars_evaluations=250, max_curve_m=40.0, tangent_m=15.0, dt_s=2e-4,
                    diagnosis_dy_mm=0.2, verify_candidates=1, verify_crown=False, crown_candidates=1, wear_steps=2,
-                   quick_mode=True)
+                   quick_mode=True, hindcast=False, interval_depth_cap_mm=0.5)
 
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
@@ -434,7 +437,9 @@ class WearCheck:
     ``passes`` vehicle passes, worn area per rail (mm², mean over the wear sections), the interval,
     the per-step rows of the prediction (``rows``: the `railprof wear` JSON) and the wear rate per
     MGT (:class:`~railprof_core.optimise.schemes.WearRate`, comparable between checks over the same
-    steps: :func:`check_wear` with ``compare``)."""
+    steps: :func:`check_wear`). An interval run to the limit (:func:`interval_to_limit`) also has
+    ``band_passes`` (P10, P90: the interval under the calibration band's high and low factor; None
+    beyond the horizon), ``horizon_passes`` and whether the law was ``calibrated``."""
 
     passes: float
     max_depth_mm: dict
@@ -443,6 +448,9 @@ class WearCheck:
     rows: tuple[dict, ...]
     wall_s: float
     rate: WearRate
+    band_passes: tuple[float | None, float | None] = (None, None)
+    horizon_passes: float | None = None
+    calibrated: bool = False
 
     def side_wear_rate_mm_per_mgt(self) -> float | None:
         """Predicted side-wear growth of the high rail per MGT over the simulated steps."""
@@ -500,11 +508,6 @@ def design_jumps(diag: SectionDiagnosis, rails: dict, params: AdviceParameters) 
     return tread_jumps(table, diag.high_side)
 
 
-WEAR_DEPTH_PER_STEP_MM = (0.2, 0.05)
-"""Deepest wear per update step (mm; the maximum-depth strategy of seed 003 §2.5) tried in turn for
-the intervals: a step then spans weeks to months of traffic, so the interval is found within or
-near the simulated traffic rather than extrapolated from days; the smaller depth where a step folds
-a sharply curved worn profile."""
 COMPARE_DEPTH_PER_STEP_MM = (0.05, 0.0125)
 """Deepest wear per update step (mm) of :func:`check_wear` with ``compare``, tried in turn. At 0.2 mm the step
 error exceeds the differences between designs: the sample's S1-R300 rails (quick settings, 3567
@@ -513,49 +516,150 @@ crown R400 0.355 / 0.227 / 0.215 mm and the advisor's design 0.553 / — / 0.254
 profile's wear changes with its shape, so large steps overshoot); 0.05 mm is the 8-step size there."""
 
 
+def _wear_section(diag: SectionDiagnosis) -> Section:
+    """The section with the diagnosis's gauge (widened by the measured side wear: the rail foot does
+    not move)."""
+    return replace(diag.section, gauge_mm=diag.track.gauge_mm)
+
+
+def _wear_check(pred, iv: MaintenanceInterval, **extra) -> WearCheck:
+    wm = wear_map(pred)
+    area = pred.worn_area_mm2()[-1]
+    roles = {"high": pred.high, "low": pred.low}
+    return WearCheck(float(pred.cumulative_passes[-1]), {k: float(wm.depth_mm[-1, i].max()) for k, i in roles.items()},
+                     {k: float(area[i].mean()) for k, i in roles.items()}, iv, tuple(pred.summary()), pred.wall_s,
+                     prediction_wear_rate(pred), **extra)
+
+
 def check_wear(diag: SectionDiagnosis, rail_high: Profile, rail_low: Profile, limits: MaintenanceLimits,
                params: AdviceParameters, jump_limit_mm: float = math.inf,
-               like: WearCheck | None = None, compare: bool = False) -> tuple[WearCheck | None, str]:
-    """Predict the wear of a rail pair under the section's traffic with the fleet's mean wheel and
-    the interval until the first limit, wear counted from the nominal rail. The track gauge is the
-    diagnosis's (widened by the measured side wear: the rail foot does not move), and the rails sit
-    where the measured ones do (a ground rail lower by its removal, wider at a ground gauge face;
-    ``Track.placed_as``), as in the design's contact tables. Steps by the
-    deepest wear (:data:`WEAR_DEPTH_PER_STEP_MM`; with ``compare`` :data:`COMPARE_DEPTH_PER_STEP_MM`
-    and the wear engine's quick settings), or with the passes of the steps of ``like`` (the current
+               like: WearCheck | None = None) -> tuple[WearCheck | None, str]:
+    """The wear of a rail pair for the comparison of candidates: ``params.wear_steps`` steps of the
+    wear engine's quick settings under the section's traffic with the fleet's mean wheel and the
+    calibrated law (``diag.law``), wear counted from the nominal rail. The rails sit where the
+    measured ones do (a ground rail lower by its removal, wider at a ground gauge face;
+    ``Track.placed_as``), as in the design's contact tables. Steps by the deepest wear
+    (:data:`COMPARE_DEPTH_PER_STEP_MM`), or with the passes of the steps of ``like`` (the current
     rails' check), so that candidates are compared with them after the same traffic: a freshly
     ground rail wears differently while its shape settles under the fleet's wheels, and depths after
     different traffic would compare that with steady wear. Returns the check, or None and why the
     wear engine could not predict it."""
     veh = vehicle_for(diag.section, params)
     nominal = diag.rails["high"].nominal
-    section = replace(diag.section, gauge_mm=diag.track.gauge_mm)  # widened by the measured side wear
     errors = []
-    depths = COMPARE_DEPTH_PER_STEP_MM if compare else WEAR_DEPTH_PER_STEP_MM
     strategies = ([dict(passes_per_step=like.passes / len(like.rows))] if like is not None and like.rows else
-                  [dict(max_depth_per_step_mm=depth) for depth in depths])
+                  [dict(max_depth_per_step_mm=depth) for depth in COMPARE_DEPTH_PER_STEP_MM])
     for strategy in strategies:
         depth = strategy.get("max_depth_per_step_mm", math.nan)
         try:
-            pred = predict_rail_wear(section, diag.fleet.mean, rail_high, rail_low, steps=params.wear_steps,
+            pred = predict_rail_wear(_wear_section(diag), diag.fleet.mean, rail_high, rail_low, steps=params.wear_steps,
                                      placed_as=(diag.rails["high"].design_base, diag.rails["low"].design_base),
-                                     quick=params.quick_mode or compare,
-                                     settings=WearSettings(vehicle=veh.name, dynamics_zones=params.wear_zones,
-                                                           **strategy))
+                                     quick=True, settings=WearSettings(vehicle=veh.name, wear_scale=diag.law.factors,
+                                                                       **strategy))
             iv = maintenance_interval(pred, limits, reference=(nominal, nominal))
             if math.isfinite(jump_limit_mm):
                 iv = with_tread_jump_limit(iv, pred, diag, jump_limit_mm, params)
         except RailprofError as exc:
             errors.append(f"{depth:g} mm per step: {exc}" if math.isfinite(depth) else str(exc))
             continue
-        wm = wear_map(pred)
-        area = pred.worn_area_mm2()[-1]
-        roles = {"high": pred.high, "low": pred.low}
-        return WearCheck(float(pred.cumulative_passes[-1]),
-                         {k: float(wm.depth_mm[-1, i].max()) for k, i in roles.items()},
-                         {k: float(area[i].mean()) for k, i in roles.items()}, iv, tuple(pred.summary()),
-                         pred.wall_s, prediction_wear_rate(pred)), ""
+        return _wear_check(pred, iv), ""
     return None, "wear prediction failed (" + "; ".join(errors) + ")"
+
+
+INTERVAL_FIRST_DEPTH_MM = 0.02
+"""Deepest wear of the first step of a run to the limit (mm): the run-in of a ground or worn rail."""
+
+
+STANDARD_BAND_SLOPE = 1.0
+"""The standard template is restored where the nominal head slopes by less than this (45°): the
+crown and the gauge corner, not the gauge face."""
+
+
+def standard_rails(diag: SectionDiagnosis, params: AdviceParameters) -> dict:
+    """The rails ground back to the standard template, the practice the design is compared with:
+    per rail the nominal profile lowered until it lies on or below the measured rail (the design
+    base) wherever the nominal head slopes by less than :data:`STANDARD_BAND_SLOPE`, by at most
+    ``params.max_removal_mm``, the measured rail kept elsewhere (grinding removes metal only);
+    smoothed as the measurements are. mm, profile frame."""
+    out = {}
+    for role in ("high", "low"):
+        r = diag.rails[role]
+        base, nominal = r.design_base, r.nominal
+        z_nom = np.interp(base.y_mm, nominal.y_mm, nominal.z_mm)
+        slope = np.abs(np.gradient(z_nom, base.y_mm))
+        band = (slope < STANDARD_BAND_SLOPE) & (base.y_mm >= nominal.y_mm[0]) & (base.y_mm <= nominal.y_mm[-1])
+        lower = min(float(np.max(base.z_mm[band] - z_nom[band])) if band.any() else 0.0, params.max_removal_mm)
+        z = np.where(band, np.maximum(base.z_mm, z_nom + max(lower, 0.0)), base.z_mm)
+        out[role] = smoothed(base.replace(z_mm=z, name=f"{base.name} ground to {nominal.name}",
+                                          source=f"standard practice: {nominal.name} template lowered {lower:.2f} mm"))
+    return out
+
+
+def _governing_role(pred, iv: MaintenanceInterval) -> str:
+    """The rail whose wear measure governs the interval (side, vertical or total wear: the rail with
+    the larger value at the last state; a contact limit: the high rail, whose gauge corner decides it)."""
+    key = {"side_wear": "side_wear_mm", "vertical_wear": "vertical_wear_mm"}.get(iv.limit or "")
+    if key is None:
+        return "high"
+    m = pred.wear_measures(len(pred.steps))[key]
+    return "high" if m[pred.high].max() >= m[pred.low].max() else "low"
+
+
+def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Profile, limits: MaintenanceLimits,
+                      params: AdviceParameters, jump_limit_mm: float = math.inf) -> tuple[WearCheck | None, str]:
+    """The maintenance interval of a rail pair: the calibrated wear loop (``diag.law``) run until
+    the first limit is crossed or the horizon (``params.horizon_years`` of the section's traffic) is
+    reached (:func:`railprof_core.wear.interval.run_to_limit`, quick settings, adaptive steps from
+    :data:`INTERVAL_FIRST_DEPTH_MM` to ``params.interval_depth_cap_mm``), with the tread contact-jump
+    limit of :func:`assess` evaluated on every state (crossed when two consecutive states exceed it). The band: by the identity of a scaled law (the
+    profiles of scale k are those of scale k' after k'/k of the passes), the interval under the
+    calibration band's factors of the governing rail is the interval × k / k_high (P10) and
+    × k / k_low (P90); the run goes to the horizon × k_high / k so that P10 is found within it."""
+    veh = vehicle_for(diag.section, params)
+    nominal = diag.rails["high"].nominal
+    law = diag.law
+    section = _wear_section(diag)
+    horizon = default_horizon_passes(section, params.horizon_years)
+    reach = max(law.band_high[1] / law.high, law.band_low[1] / law.low)
+    extra = ()
+    if math.isfinite(jump_limit_mm):
+        jumps: dict[int, float] = {}
+
+        def jump_of(pred, p: int) -> float:
+            if p not in jumps:
+                rails = {role: pred.mean_profile(p, i) for role, i in (("high", pred.high), ("low", pred.low))}
+                try:
+                    jumps[p] = max(j[0] for j in design_jumps(diag, rails, params).values())
+                except RailprofError:
+                    jumps[p] = math.nan
+            return jumps[p]
+
+        def tread_jump(pred, p: int) -> float:
+            # persistent: the smaller of this state's and the previous one's, so that a jump which
+            # one state of wear (hundredths of a millimetre at the gauge corner) makes and the next
+            # undoes does not end the interval; the rails as they are (state 0) count alone
+            return jump_of(pred, p) if p == 0 else float(np.fmin(jump_of(pred, p), jump_of(pred, p - 1)))
+        extra = (ExtraLimit("contact_jump", float(jump_limit_mm), tread_jump),)
+    settings = WearSettings(vehicle=veh.name, max_depth_per_step_mm=INTERVAL_FIRST_DEPTH_MM,
+                            depth_cap_mm=params.interval_depth_cap_mm, wear_scale=law.factors)
+    try:
+        pred, iv = run_to_limit(section, diag.fleet.mean, rail_high, rail_low, limits, horizon * reach,
+                                settings=settings, quick=True, reference=(nominal, nominal),
+                                placed_as=(diag.rails["high"].design_base, diag.rails["low"].design_base),
+                                extra_limits=extra, max_steps=params.interval_max_steps)
+    except RailprofError as exc:
+        return None, f"wear prediction to the limit failed: {exc}"
+    band: tuple[float | None, float | None] = (None, None)
+    if iv.passes is not None:
+        role = _governing_role(pred, iv)
+        k, (k_lo, k_hi) = (law.high, law.band_high) if role == "high" else (law.low, law.band_low)
+        p10, p90 = iv.passes * k / k_hi, iv.passes * k / k_lo
+        band = (p10 if p10 <= horizon else None, p90 if p90 <= horizon else None)
+        if iv.passes > horizon:  # found only in the extended run: beyond the horizon at P50
+            iv = replace(iv, passes=None, mgt=None, days=None, limit=None, beyond_horizon_passes=horizon)
+    elif iv.beyond_horizon_passes is not None:
+        iv = replace(iv, beyond_horizon_passes=horizon)
+    return _wear_check(pred, iv, band_passes=band, horizon_passes=horizon, calibrated=law.calibrated), ""
 
 
 @dataclass(frozen=True)
@@ -577,9 +681,10 @@ class CandidateCheck:
 @dataclass(frozen=True)
 class Recommendation:
     """The chosen design (``chosen`` None when none is recommended) with its verification, the wear
-    and interval of the current rails and of the recommendation, the reasons, and the current
-    rails' wear as the candidates' (``candidates[i].wear``) were compared with it
-    (:func:`check_wear` with ``compare``; ``wear_current`` itself in quick mode)."""
+    to the limit of the current rails, of the recommendation and of the rails ground to the
+    standard template (:func:`interval_to_limit`, :func:`standard_rails`), the reasons, and the
+    current rails' wear as the candidates' (``candidates[i].wear``) were compared with it
+    (:func:`check_wear`)."""
 
     assessment: Assessment
     selection: SchemeSelection | None
@@ -594,6 +699,7 @@ class Recommendation:
     reasons: tuple[str, ...]
     wear_errors: tuple[str, ...] = ()
     wear_compared: WearCheck | None = None
+    wear_standard: WearCheck | None = None
 
     def wear_change(self) -> float | None:
         """Relative change of the deepest-wear rate, recommended against current, as compared
@@ -648,24 +754,27 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
     wheelset = diag.fleet.wheelset()
     limits = maintenance_limits()
     rails_now = (diag.rails["high"].design_base, diag.rails["low"].design_base)
-    note("wear prediction, current rails")
-    wear_current, err = check_wear(diag, *rails_now, limits, params, a.jump_limit_mm, compare=params.quick_mode)
+    note("wear to the limit, current rails")
+    wear_current, err = interval_to_limit(diag, *rails_now, limits, params, a.jump_limit_mm)
     wear_errors = [f"current rails: {err}"] if err else []
+    note("wear to the limit, standard template")
+    standard = standard_rails(diag, params)
+    wear_standard, err = interval_to_limit(diag, standard["high"], standard["low"], limits, params, a.jump_limit_mm)
+    if err:
+        wear_errors.append(f"standard template: {err}")
     if not a.grinding_needed:
         return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None,
                               ("no grinding needed: the rails are within limits and match the fleet's wheels",),
-                              tuple(wear_errors))
+                              tuple(wear_errors), wear_standard=wear_standard)
     if diag.section.radius_m == 0.0:
         return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None, (
             "tangent section out of limits, but the design procedure (seed 000) shapes the high and low rails of "
             "curves; no grinding target is computed for tangents — re-profile to the nominal rail or the wheels",),
-            tuple(wear_errors))
-    compared = wear_current
-    if not params.quick_mode:
-        note("wear comparison, current rails")
-        compared, err = check_wear(diag, *rails_now, limits, params, a.jump_limit_mm, compare=True)
-        if err:
-            wear_errors.append(f"current rails (comparison): {err}")
+            tuple(wear_errors), wear_standard=wear_standard)
+    note("wear comparison, current rails")
+    compared, err = check_wear(diag, *rails_now, limits, params, a.jump_limit_mm)
+    if err:
+        wear_errors.append(f"current rails (comparison): {err}")
     sets = control_sets(diag, params)
     crowns, crown_reasons, crown_wear = [], [], None
     for role in ("high", "low"):
@@ -690,7 +799,8 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
     wear_errors += failed
     if sel is None:
         return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None, (
-            "no design could be computed: every design scheme failed", *failed), tuple(wear_errors))
+            "no design could be computed: every design scheme failed", *failed), tuple(wear_errors),
+            wear_standard=wear_standard)
     order = sorted(range(len(sel.candidates)), key=lambda i: rank_key(sel.candidates[i]))
     note("dynamics current")
     dyn_current = check_dynamics(diag.section, wheelset, diag.track, params)
@@ -719,7 +829,7 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
             note(f"wear prediction {name}")
             wear, err = (wear_known, "") if wear_known is not None else check_wear(
                 diag, ground.get("high", rails_now[0]), ground.get("low", rails_now[1]), limits, params,
-                a.jump_limit_mm, like=compared, compare=True)
+                a.jump_limit_mm, like=compared)
             if err:
                 wear_errors.append(f"{name}: {err}")
         return CandidateCheck(name, target, control_points, feasible, pc, misfit, removal_mm, dyn, wear)
@@ -745,14 +855,14 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
             f"grinding cannot fix it within {params.max_removal_mm:g} mm of removal: no candidate meets the "
             f"design contact-jump limit of {a.design_jump_limit_mm:.1f} mm with acceptable dynamics; consider re-profiling the "
             "wheels or renewing the rails",
-            *reasons), tuple(wear_errors), compared)
+            *reasons), tuple(wear_errors), compared, wear_standard)
     check = checks[chosen]
     improves = (check.contact.max_jump_mm < diag.current.max_jump_mm - 0.1 or check.misfit < a.misfit_current - 0.01)
     if not improves or check.max_removal_mm < params.min_useful_removal_mm:
         why = ("the best design does not improve the contact" if not improves else
                f"the best design removes only {check.max_removal_mm:.3f} mm")
         return Recommendation(a, sel, tuple(checks), None, {}, None, dyn_current, None, wear_current, None,
-                              (f"no grinding recommended: {why}", *reasons), tuple(wear_errors), compared)
+                              (f"no grinding recommended: {why}", *reasons), tuple(wear_errors), compared, wear_standard)
     if chosen < len(sel.candidates):
         c = sel.candidates[chosen]
         cps = next(s for s in sets if s.name == c.control_points)
@@ -763,21 +873,19 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
     else:
         rails = {cr.role: rail_design(diag, cr.role, cr.profile, None, _removal_grid(None, cr), params)
                  for cr in crowns}
-    wear_recommended = check.wear
-    if not params.quick_mode and check.wear is not None:
-        note(f"wear prediction {check.name} (interval)")
-        ground = {role: smoothed(r.target) for role, r in rails.items()}
-        wear_recommended, err = check_wear(diag, ground.get("high", rails_now[0]), ground.get("low", rails_now[1]),
-                                           limits, params, a.jump_limit_mm, like=wear_current)
-        if err:
-            wear_errors.append(f"{check.name} (interval): {err}")
+    note(f"wear to the limit, {check.name}")
+    ground = {role: smoothed(r.target) for role, r in rails.items()}
+    wear_recommended, err = interval_to_limit(diag, ground.get("high", rails_now[0]), ground.get("low", rails_now[1]),
+                                              limits, params, a.jump_limit_mm)
+    if err:
+        wear_errors.append(f"{check.name} (interval): {err}")
     reasons[:0] = _choice_reasons(checks, order, chosen, compared, dyn_current)
     if check.dynamics is not None and check.dynamics.within_limits() is False:
         reasons.append(f"{check.name} exceeds a dynamics limit (99th percentile Y/Q "
                        f"{check.dynamics.p99_derailment_coefficient:.2f}, ΔQ/Q "
                        f"{check.dynamics.p99_wheel_load_reduction:.2f}) but less than the current rails")
     return Recommendation(a, sel, tuple(checks), chosen, rails, check.contact, dyn_current, check.dynamics,
-                          wear_current, wear_recommended, tuple(reasons), tuple(wear_errors), compared)
+                          wear_current, wear_recommended, tuple(reasons), tuple(wear_errors), compared, wear_standard)
 
 
 def _least_wearing_crown(diag: SectionDiagnosis, starts: tuple[CrownStart, ...], compared: WearCheck | None,
@@ -794,8 +902,7 @@ def _least_wearing_crown(diag: SectionDiagnosis, starts: tuple[CrownStart, ...],
         note(f"wear prediction, crown {c.label}")
         rails = {"high": diag.rails["high"].design_base, "low": diag.rails["low"].design_base,
                  c.role: smoothed(c.profile)}
-        w, _ = check_wear(diag, rails["high"], rails["low"], limits, params, jump_limit_mm, like=compared,
-                          compare=True)
+        w, _ = check_wear(diag, rails["high"], rails["low"], limits, params, jump_limit_mm, like=compared)
         if w is not None:
             wear[c.label] = w
     if not wear:
@@ -887,5 +994,6 @@ def _choose(checks: list[CandidateCheck], order: list[int], dyn_current: Dynamic
 
 __all__ = ["AdviceParameters", "Assessment", "CONICITY_LIMITS", "CROWN_RADII_MM", "CandidateCheck", "CrownStart", "DQ_LIMIT", "DynamicsCheck", "RRD_RANGE_MM",
            "RailDesign", "Recommendation", "SETTLE_M", "WearCheck", "YQ_LIMIT", "assess", "check_dynamics",
-           "COMPARE_DEPTH_PER_STEP_MM", "CROWN_CANDIDATE", "WEAR_DEPTH_PER_STEP_MM", "check_wear", "conicity_limit", "design_jumps", "with_tread_jump_limit", "control_sets", "crown_region", "crown_starts", "crown_template", "maintenance_limits", "recommend", "rail_design",
+           "COMPARE_DEPTH_PER_STEP_MM", "CROWN_CANDIDATE", "INTERVAL_FIRST_DEPTH_MM", "STANDARD_BAND_SLOPE", "check_wear",
+           "interval_to_limit", "standard_rails", "conicity_limit", "design_jumps", "with_tread_jump_limit", "control_sets", "crown_region", "crown_starts", "crown_template", "maintenance_limits", "recommend", "rail_design",
            "section_speed_kmh", "vehicle_for"]

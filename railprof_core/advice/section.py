@@ -16,14 +16,14 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from .. import __version__
-from ..campaign.model import Campaign
+from ..campaign.model import Campaign, Section
 from ..errors import RailprofError
-from .diagnose import SectionDiagnosis, diagnose_section
+from .diagnose import LawScale, SectionDiagnosis, diagnose_section
+from .hindcast import hindcast_section
 from .recommend import AdviceParameters, Recommendation, WearCheck, recommend, vehicle_for
 
 DAYS_PER_MONTH = 365.25 / 12.0
-EXTRAPOLATION_LIMIT = 20.0
-"""An interval extrapolated more than this many times the simulated traffic is not given as a number."""
+DAYS_PER_YEAR = 365.25
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,7 @@ class SectionAdvice:
     recommendation: Recommendation | None = None
     error: str = ""
     wall_s: float = 0.0
+    hindcasts: tuple = ()
 
     def to_dict(self) -> dict:
         return {**self.data, "provenance": self.provenance}
@@ -75,46 +76,66 @@ def _num(v) -> float | None:
     return None if v is None or not math.isfinite(float(v)) else float(v)
 
 
-def interval_dict(w: WearCheck | None, why_missing: str) -> dict:
-    """``passes``, ``mgt``, ``days``, ``limit`` (None where not reached) and how it was found.
+def _amount(passes: float | None, mgt_per_pass: float, passes_per_day: float) -> dict:
+    if passes is None:
+        return {"passes": None, "mgt": None, "days": None}
+    return {"passes": float(passes), "mgt": float(passes * mgt_per_pass),
+            "days": float(passes / passes_per_day) if passes_per_day > 0.0 else None}
 
-    An interval the wear engine extrapolates more than :data:`EXTRAPOLATION_LIMIT` times beyond the
-    simulated traffic is not reported as a number (its wear rate is too small to say when): the
-    entry says which limit it was and how far the extrapolation went."""
+
+def interval_dict(w: WearCheck | None, why_missing: str, section: Section | None = None) -> dict:
+    """``passes``, ``mgt``, ``days`` (P50; None beyond the horizon), ``limit``, ``band`` (P10, P90:
+    the calibration band of the governing rail), ``beyond_horizon_years`` (None, or the horizon
+    when no limit is reached within it) and how it was found; ``section``'s traffic converts the
+    band's passes."""
+    passes_per_day = section.passes_per_day() if section is not None else 0.0
+    mgt_per_pass = section.mgt_per_day() / passes_per_day if passes_per_day > 0.0 else math.nan
+    empty = {"p10": _amount(None, 0.0, 0.0), "p90": _amount(None, 0.0, 0.0)}
     if w is None:
-        return {"passes": None, "mgt": None, "days": None, "limit": None, "extrapolated": False, "note": why_missing}
+        return {"passes": None, "mgt": None, "days": None, "limit": None, "extrapolated": False, "band": empty,
+                "beyond_horizon_years": None, "calibrated": False, "note": why_missing}
     iv = w.interval
+    horizon_years = (w.horizon_passes / passes_per_day / DAYS_PER_YEAR
+                     if w.horizon_passes is not None and passes_per_day > 0.0 else None)
     out = {"passes": _num(iv.passes), "mgt": _num(iv.mgt), "days": _num(iv.days), "limit": iv.limit,
-           "extrapolated": bool(iv.extrapolated), "simulated_passes": float(iv.simulated_passes)}
-    if iv.limit is None:
-        out["note"] = f"no limit reached within the simulated {iv.simulated_passes:.0f} passes, nor by extrapolation"
+           "extrapolated": bool(iv.extrapolated), "simulated_passes": float(iv.simulated_passes),
+           "band": {"p10": _amount(w.band_passes[0], mgt_per_pass, passes_per_day),
+                    "p90": _amount(w.band_passes[1], mgt_per_pass, passes_per_day)},
+           "beyond_horizon_years": horizon_years if iv.beyond_horizon_passes is not None else None,
+           "calibrated": bool(w.calibrated)}
+    law = "the calibrated wear law" if w.calibrated else "the wear law uncalibrated"
+    if iv.beyond_horizon_passes is not None:
+        out["note"] = f"no limit reached within {horizon_years:g} years of traffic ({law})"
+    elif iv.limit is None:
+        out["note"] = f"no limit reached within the simulated {iv.simulated_passes:.0f} passes"
     elif iv.passes == 0.0:
         out["note"] = f"{iv.limit.replace('_', ' ')} limit already exceeded by the measured rails: due now"
-    elif not iv.extrapolated:
-        out["note"] = f"{iv.limit.replace('_', ' ')} limit reached within the simulated {iv.simulated_passes:.0f} passes"
     else:
-        factor = iv.passes / iv.simulated_passes if iv.simulated_passes > 0.0 else math.inf
-        if factor > EXTRAPOLATION_LIMIT:
-            out.update(passes=None, mgt=None, days=None, limit=None)
-            out["note"] = (f"no limit reached within the simulated {iv.simulated_passes:.0f} passes; the wear rate "
-                           f"extrapolates the {iv.limit.replace('_', ' ')} limit {factor:.3g}× beyond them, too far to "
-                           "give a number")
-        else:
-            out["note"] = (f"{iv.limit.replace('_', ' ')} limit reached by extrapolating the wear rate of the simulated "
-                           f"{iv.simulated_passes:.0f} passes ({factor:.1f}× beyond them)")
+        out["note"] = (f"{iv.limit.replace('_', ' ')} limit reached within the simulated "
+                       f"{iv.simulated_passes:.0f} passes ({law})")
     return out
 
 
 def interval_text(iv: dict) -> str:
-    """An :func:`interval_dict` entry in months for people: "due now" for rails already beyond a
-    limit, "not reached" when no limit is reached (nor extrapolated), "—" when the traffic per day
-    is unknown."""
+    """An :func:`interval_dict` entry in months for people, with its P10–P90 band: "due now" for
+    rails already beyond a limit, "beyond H years" when no limit is reached within the horizon,
+    "—" when the traffic per day is unknown."""
     if iv.get("passes") == 0.0:
         return "due now"
+    band = iv.get("band") or {}
+    lo, hi = ((band.get(k) or {}).get("days") for k in ("p10", "p90"))
+
+    def months(d):
+        return f"{d / DAYS_PER_MONTH:.1f}"
     days = iv.get("days")
     if days is None:
+        if iv.get("beyond_horizon_years") is not None:
+            return f"beyond {iv['beyond_horizon_years']:g} years" + (f" (P10 {months(lo)} months)" if lo else "")
         return "not reached" if iv.get("limit") is None else "—"
-    return f"{days / DAYS_PER_MONTH:.1f} months" + (" (extrapolated)" if iv.get("extrapolated") else "")
+    text = f"{months(days)} months"
+    if lo is not None or hi is not None:
+        text += f" (P10–P90 {months(lo) if lo is not None else '—'}–{months(hi) if hi is not None else 'beyond'})"
+    return text
 
 
 def _rationale(diag: SectionDiagnosis, rec: Recommendation) -> tuple[str, list[str]]:
@@ -126,7 +147,7 @@ def _rationale(diag: SectionDiagnosis, rec: Recommendation) -> tuple[str, list[s
         head = rec.reasons[0]
         lines += list(a.reasons) + list(rec.reasons[1:])
         if cur is not None:
-            iv = interval_dict(cur, "")
+            iv = interval_dict(cur, "", diag.section)
             lines.append(f"interval with the current rails: {interval_text(iv)} ({iv['note']})")
         return head[0].upper() + head[1:], lines
     parts = []
@@ -144,7 +165,8 @@ def _rationale(diag: SectionDiagnosis, rec: Recommendation) -> tuple[str, list[s
         parts.append(f"predicted wear rate {100.0 * change:+.0f} %" + (" (no design found that lowers it)"
                                                                         if change > 0.0 else ""))
     if cur is not None and new is not None:
-        parts.append(f"interval {interval_text(interval_dict(cur, ''))} → {interval_text(interval_dict(new, ''))}")
+        parts.append(f"interval {interval_text(interval_dict(cur, '', diag.section))} → "
+                     f"{interval_text(interval_dict(new, '', diag.section))}")
     grind = ", ".join(f"{role} rail {r.max_removal_mm:.2f} mm in {r.passes} passes" for role, r in rec.rails.items())
     head = "Grind " + grind + ": " + "; ".join(parts)
     lines += list(a.reasons) + list(rec.reasons)
@@ -203,13 +225,22 @@ def _rate_dict(w: WearCheck | None) -> dict | None:
             "passes": w.passes, "steps": len(w.rows)}
 
 
-def _entry(diag: SectionDiagnosis, rec: Recommendation, head: str, lines: list[str]) -> dict:
+def _ratio(rec_iv: dict, std_iv: dict) -> float | None:
+    """P50 days of the recommended rails over those of the standard template (None where either is
+    beyond the horizon or unknown)."""
+    a, b = rec_iv.get("days"), std_iv.get("days")
+    return float(a / b) if a is not None and b else None
+
+
+def _entry(diag: SectionDiagnosis, rec: Recommendation, head: str, lines: list[str], hindcasts: tuple = ()) -> dict:
     s = diag.section
     grinding = rec.chosen is not None
     why_no_rec = ("no grinding recommended: the recommended profile is the current one" if not grinding else "")
     wear_err = "; ".join(rec.wear_errors)
-    cur_iv = interval_dict(rec.wear_current, wear_err)
-    rec_iv = interval_dict(rec.wear_recommended, wear_err) if grinding else {**cur_iv, "note": why_no_rec}
+    cur_iv = interval_dict(rec.wear_current, wear_err, s)
+    rec_iv = interval_dict(rec.wear_recommended, wear_err, s) if grinding else {**cur_iv, "note": why_no_rec}
+    std_iv = interval_dict(rec.wear_standard, wear_err, s)
+    std_iv["template"] = diag.rails["high"].nominal.name
     cands = [{"name": c.name, "target": c.target, "control_points": c.control_points, "feasible": c.feasible,
               "rrd_misfit": c.misfit, "max_contact_jump_mm": c.contact.max_jump_mm if c.contact else None,
               "equivalent_conicity": _num(c.contact.equivalent_conicity) if c.contact else None,
@@ -230,7 +261,10 @@ def _entry(diag: SectionDiagnosis, rec: Recommendation, head: str, lines: list[s
                     "mgt_per_day": s.mgt_per_day(), "passes_per_day": s.passes_per_day(),
                     "high_rail_side": diag.high_side.value if s.radius_m != 0.0 else None},
         "high": _rail_entry(diag, rec, "high"), "low": _rail_entry(diag, rec, "low"),
-        "interval": {"current": cur_iv, "recommended": rec_iv},
+        "interval": {"current": cur_iv, "recommended": rec_iv, "standard": std_iv,
+                     "recommended_vs_standard": _ratio(rec_iv, std_iv)},
+        "calibration": diag.law.to_dict(),
+        "hindcast": [h.to_dict() for h in hindcasts],
         "fleet": {"wheels_left": diag.fleet.n_left, "wheels_right": diag.fleet.n_right,
                   "nominal_wheel": diag.fleet.nominal_wheel, "radius_mm": diag.fleet.radius_mm,
                   "flange_back_mm": diag.fleet.flange_back_mm, "profile_spread_mm": diag.fleet.z_spread_mm,
@@ -259,6 +293,26 @@ def failed_entry(section_id: str, message: str) -> dict:
             "rationale": f"not analysed: {message}", "reasons": [message], "error": message}
 
 
+def calibrate(campaign: Campaign, section_id: str, vehicle: str, params: AdviceParameters,
+              progress=None) -> tuple[tuple, LawScale]:
+    """The hindcasts of a section (with ``params.hindcast``) and the wear law's scale fitted on the
+    latest pair of campaigns (:mod:`.hindcast`), or the uncalibrated law and why."""
+    if not params.hindcast:
+        return (), LawScale(source="uncalibrated: no hindcast in quick mode")
+    if progress is not None:
+        progress("hindcast")
+    try:
+        hindcasts = hindcast_section(campaign, section_id, vehicle=vehicle)
+    except RailprofError as exc:
+        return (), LawScale(source=f"uncalibrated: the hindcast failed ({exc})")
+    if not hindcasts:
+        return (), LawScale()
+    last = hindcasts[-1]
+    hi, lo = last.rails["high"].calibration, last.rails["low"].calibration
+    return hindcasts, LawScale(hi.factor, lo.factor, hi.band, lo.band, True,
+                               f"hindcast {last.from_campaign} → {last.to_campaign}")
+
+
 def advise_section(campaign: Campaign, section_id: str, quick: bool = False, seed: int = 0,
                    params: AdviceParameters | None = None, progress=None) -> SectionAdvice:
     """Diagnose, design, verify and recommend for one section of a campaign (seed 000 §4).
@@ -281,6 +335,8 @@ def advise_section(campaign: Campaign, section_id: str, quick: bool = False, see
         diag = diagnose_section(campaign, section, y_mm=p.y_mm, dy_mm=p.diagnosis_dy_mm,
                                 flange_back_mm=p.flange_back_mm, vehicle_flange_back_mm=veh.flange_back_mm)
         prov["vehicle"] = veh.name
+        hindcasts, law = calibrate(campaign, section_id, veh.name, p, progress)
+        diag = replace(diag, law=law)
         rec = recommend(diag, p, seed=seed, progress=progress)
     except Exception as exc:  # noqa: BLE001 — one section's failure must not stop the others
         msg = str(exc) if isinstance(exc, RailprofError) else (
@@ -288,10 +344,15 @@ def advise_section(campaign: Campaign, section_id: str, quick: bool = False, see
         return SectionAdvice(section_id, "not analysed", False, f"not analysed: {msg}", failed_entry(section_id, msg),
                              prov, error=msg, wall_s=time.perf_counter() - t0)
     head, lines = _rationale(diag, rec)
-    data = _entry(diag, rec, head, lines)
+    law = diag.law
+    lines.append(f"wear law calibrated to the measured history ({law.source}): factor {law.high:.3g} "
+                 f"[{law.band_high[0]:.3g}, {law.band_high[1]:.3g}] on the high rail, {law.low:.3g} "
+                 f"[{law.band_low[0]:.3g}, {law.band_low[1]:.3g}] on the low rail" if law.calibrated else
+                 f"wear law {law.source}: intervals and wear rates are the engine's as published")
+    data = _entry(diag, rec, head, lines, hindcasts)
     return SectionAdvice(section_id, "advised", data["grinding_needed"], head, data, prov, diag, rec,
-                         wall_s=time.perf_counter() - t0)
+                         wall_s=time.perf_counter() - t0, hindcasts=hindcasts)
 
 
-__all__ = ["DAYS_PER_MONTH", "EXTRAPOLATION_LIMIT", "SectionAdvice", "advise_section", "failed_entry", "input_hash", "interval_dict",
+__all__ = ["DAYS_PER_MONTH", "DAYS_PER_YEAR", "SectionAdvice", "advise_section", "calibrate", "failed_entry", "input_hash", "interval_dict",
            "interval_text"]

@@ -1,7 +1,8 @@
 """A synthetic, seeded measurement campaign of a metro line (for the bags, tests and demos).
 
 Three curves (R300, R450, R650) with cant, transitions, track type and traffic; the high and low
-rail measured at four chainages of each circular curve in two campaigns 182 days apart; twelve
+rail measured at four chainages of each circular curve in two campaigns 182 days apart (or more,
+``campaigns=3`` …, every 182 days: the hindcast's fit on 1→2 is checked on 2→3); twelve
 wheels (six wheelsets) of the fleet measured at the depot; track irregularities of each section
 in each campaign. Everything is built from the standard profiles with a documented parametric
 wear and seeded measurement noise — no wear model: ``railprof_core.wear`` gives real wear.
@@ -30,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics.track import fra_irregularities
+from ..errors import ParameterError
 from ..frames import Side
 from ..optimise.synthetic import lens_wear
 from ..profiles import Profile, resample_profile, standard_profile
@@ -38,7 +40,7 @@ from .model import Campaign, Irregularity, RailMeasurement, Section, TrackType, 
 SIDE_WEAR_MM_PER_MGT = 0.25
 CROWN_WEAR_MM_PER_MGT = 0.05
 GROUND_DAYS_BEFORE = 120.0
-CAMPAIGN_DAYS = (0.0, 182.0)
+CAMPAIGN_SPACING_DAYS = 182.0
 CAMPAIGN_1_TIME_S = 1_773_106_200.0  # 2026-03-10 01:30 UTC (night possession)
 WHEELS_TIME_S = CAMPAIGN_1_TIME_S + 175 * 86_400.0  # depot measurement a week before campaign 2
 NOISE_MM = 0.01
@@ -90,8 +92,12 @@ def _measured(p: Profile, rng: np.random.Generator, side: Side, source: str) -> 
     return q.replace(z_mm=z, side=side, source=source)
 
 
-def sample_campaign(seed: int = 7) -> Campaign:
-    """The sample campaign; the same ``seed`` always gives the same campaign."""
+def sample_campaign(seed: int = 7, campaigns: int = 2) -> Campaign:
+    """The sample campaign; the same ``seed`` (and number of ``campaigns``, at least 1) always gives
+    the same campaign. The bundled bag is ``sample_campaign(7)``."""
+    if int(campaigns) != campaigns or campaigns < 1:
+        raise ParameterError(f"campaigns must be a positive integer, got {campaigns!r}")
+    days_of = CAMPAIGN_SPACING_DAYS * np.arange(campaigns)
     rng = np.random.default_rng(seed)
     sections = sample_sections()
     rails, irregularities = [], []
@@ -103,7 +109,7 @@ def sample_campaign(seed: int = 7) -> Campaign:
         factors = 1.0 + 0.1 * rng.uniform(-1.0, 1.0, chainages.size)
         base = fra_irregularities(6 if s.track_type is TrackType.SLAB else 5, s.end_chainage_m - s.start_chainage_m,
                                   seed=seed * 100 + k, ds_m=0.25, wavelength_range_m=(3.0, 25.0))
-        for c, day in enumerate(CAMPAIGN_DAYS, 1):
+        for c, day in enumerate(days_of, 1):
             t0 = CAMPAIGN_1_TIME_S + day * 86_400.0 + 3600.0 * k
             side_mm, crown_mm = rail_wear_mm(s, GROUND_DAYS_BEFORE + day)
             for i, (ch, f) in enumerate(zip(chainages, factors)):

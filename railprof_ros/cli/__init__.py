@@ -11,7 +11,7 @@ import sys
 
 from railprof_core import __version__
 from railprof_core.errors import RailprofError
-from railprof_ros.cli import advise, campaign, dynamics, geometry, optimise, patch, ros, wear
+from railprof_ros.cli import advise, campaign, dynamics, geometry, hindcast, optimise, patch, ros, wear
 from railprof_ros.cli._output import check_outputs
 from railprof_ros.cli.advise import SAMPLE_BAG
 
@@ -22,7 +22,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="railprof", description="Rail re-profiling advice: contact, wear, optimisation, ROS 2 nodes.")
     p.add_argument("--version", action="version", version=f"railprof {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
-    for group in (geometry, patch, dynamics, wear, optimise, advise, campaign, ros):
+    for group in (geometry, patch, dynamics, wear, optimise, advise, hindcast, campaign, ros):
         group.add_parsers(sub)
     return p
 

@@ -36,6 +36,20 @@ def _load_advice_input(path: Path):
         raise ParameterError(f"cannot read the {kind} {path}: {type(exc).__name__}: {exc}") from None
 
 
+def section_ids(campaign, source: Path, sections: str | None) -> list[str]:
+    """The ids of ``--sections A,B`` (all the campaign's when None), each checked to exist."""
+    ids = [s.section_id for s in campaign.sections]
+    if sections:
+        unknown = [x for x in (x.strip() for x in sections.split(",")) if x and x not in ids]
+        if unknown:
+            raise ParameterError(f"--sections: {source} has no section {', '.join(unknown)}; its sections: "
+                                 + (", ".join(ids) or "none"))
+        ids = [x.strip() for x in sections.split(",") if x.strip()]
+    if not ids:
+        raise ParameterError(f"{source}: the campaign has no sections (SectionInfo); nothing to do")
+    return ids
+
+
 def cmd_advise(args) -> int:
     """The main job: grinding recommendation and maintenance interval per section (issue 8)."""
     import time
@@ -47,15 +61,7 @@ def cmd_advise(args) -> int:
 
     source = Path(args.input) if args.input else SAMPLE_BAG
     campaign, problems = _load_advice_input(source)
-    ids = [s.section_id for s in campaign.sections]
-    if args.sections:
-        unknown = [x for x in (x.strip() for x in args.sections.split(",")) if x and x not in ids]
-        if unknown:
-            raise ParameterError(f"--sections: {source} has no section {', '.join(unknown)}; its sections: "
-                                 + (", ".join(ids) or "none"))
-        ids = [x.strip() for x in args.sections.split(",") if x.strip()]
-    if not ids:
-        raise ParameterError(f"{source}: the campaign has no sections (SectionInfo); nothing to advise")
+    ids = section_ids(campaign, source, args.sections)
     t0 = time.perf_counter()
     advices = []
     bar = tqdm(ids, desc="advise", unit="section", file=sys.stderr, disable=args.no_progress)

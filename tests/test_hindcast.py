@@ -1,0 +1,88 @@
+"""Hindcast and calibration on the sample campaign (issue 13 §1–2): the wear engine started on
+each earlier campaign of a curve, compared with the next, its law's scale fitted, and the fit
+checked on a twin whose later measurement the engine itself produced with a known factor."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from railprof_core.advice.hindcast import hindcast_section, twin_campaign
+from railprof_core.campaign.sample import sample_campaign
+
+SECTION = "S3-R650"  # the least worn curve: the shortest runs
+VEHICLE = "metro-b"
+K_TRUE = (0.3, 0.5)  # (high, low) factors of the twin
+
+
+def _only(campaign, section_id):
+    return replace(campaign, sections=tuple(s for s in campaign.sections if s.section_id == section_id),
+                   rails=tuple(r for r in campaign.rails if r.section_id == section_id))
+
+
+@pytest.fixture(scope="module")
+def three():
+    """S3 of the sample line measured in three campaigns 182 days apart (parametric wear)."""
+    return hindcast_section(_only(sample_campaign(7, campaigns=3), SECTION), SECTION, vehicle=VEHICLE,
+                            n_bootstrap=50)
+
+
+@pytest.fixture(scope="module")
+def twin():
+    c = _only(sample_campaign(7), SECTION)
+    return hindcast_section(twin_campaign(c, SECTION, K_TRUE, vehicle=VEHICLE, seed=3), SECTION, vehicle=VEHICLE,
+                            n_bootstrap=50)
+
+
+def test_twin_recovers_the_factor_within_10_percent(twin):
+    # issue 13 §2: the engine's own wear with a known factor plus MiniProf-class noise (0.01 mm)
+    (h,) = twin
+    for role, k in zip(("high", "low"), K_TRUE):
+        cal = h.rails[role].calibration
+        assert cal.bracketed
+        assert cal.factor == pytest.approx(k, rel=0.10), role
+        assert cal.band[0] <= cal.factor <= cal.band[1]
+        # the calibrated profile lies within a few noise levels of the twin's measurement
+        assert cal.rms_mm_calibrated < cal.rms_mm_uncalibrated
+
+
+def test_one_pair_per_consecutive_campaigns_and_the_contract(three):
+    assert [(h.from_campaign, h.to_campaign) for h in three] == [("2026-03-10", "2026-09-08"),
+                                                                 ("2026-09-08", "2027-03-09")]
+    for h in three:
+        d = h.to_dict()
+        assert {"section_id", "from_campaign", "to_campaign", "mgt", "rails"} <= set(d)
+        assert d["days"] == pytest.approx(182.0, abs=0.01)
+        # MGT of the section's traffic between the dates: 960 metro B cars a day, 4 × 137.3 kN axles
+        assert d["mgt"] == pytest.approx(182.0 * 960 * 4 * 137.3e3 / 9.80665 / 1e9, rel=1e-6)
+        for role in ("high", "low"):
+            r = d["rails"][role]
+            for key in ("measured", "predicted_uncalibrated", "predicted_calibrated"):
+                assert set(r[key]) == {"side_wear_growth_mm", "vertical_wear_growth_mm", "worn_area_growth_mm2"}
+            assert r["calibration_band"][0] <= r["calibration_factor"] <= r["calibration_band"][1]
+            assert r["profile_rms_mm_calibrated"] <= r["profile_rms_mm_uncalibrated"] + 1e-12
+
+
+def test_measured_growth_is_the_parametric_wear(three):
+    # the sample's documented wear (railprof_core.campaign.sample): the low rail's crown lens grows
+    # 0.05 mm/MGT × 300/R, i.e. 0.05 × 300/650 × 9.78 MGT = 0.226 mm normal to the crown in 182 days
+    # (the chainages' factors 1 ± 10 % average out to within a few per cent)
+    mgt = three[0].mgt
+    crown = three[0].rails["low"].measured.vertical_wear_growth_mm
+    assert crown == pytest.approx(0.05 * 300.0 / 650.0 * mgt, rel=0.10)
+
+
+def test_fit_on_the_first_pair_is_checked_on_the_second(three):
+    first, second = three
+    assert all(r.check is None for r in first.rails.values())
+    for role, r in second.rails.items():
+        assert r.check["factor"] == first.factor(role)
+        assert r.check["from_campaign"] == first.from_campaign
+        assert set(r.check["errors"]) == {"side_wear_growth_mm", "vertical_wear_growth_mm", "worn_area_growth_mm2"}
+
+
+def test_calibrated_worn_area_of_the_high_rail_matches(three):
+    # the fit over the worn band reproduces the high rail's worn-area growth (measured) to 25 %
+    for h in three:
+        e = h.to_dict()["rails"]["high"]["errors_calibrated"]["worn_area_growth_mm2"]
+        assert abs(e) < 0.25
