@@ -2,6 +2,7 @@
 each earlier campaign of a curve, compared with the next, its law's scale fitted, and the fit
 checked on a twin whose later measurement the engine itself produced with a known factor."""
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -86,3 +87,16 @@ def test_calibrated_worn_area_of_the_high_rail_matches(three):
     for h in three:
         e = h.to_dict()["rails"]["high"]["errors_calibrated"]["worn_area_growth_mm2"]
         assert abs(e) < 0.25
+
+
+def test_cli_hindcast_of_the_sample_bag(capsys, tmp_path):
+    from railprof_ros.cli import main
+
+    rc = main(["hindcast", "--sections", SECTION, "--json", "--out", str(tmp_path), "--no-progress"])
+    doc = json.loads(capsys.readouterr().out)
+    assert rc == 0 and [e["section_id"] for e in doc["sections"]] == [SECTION]
+    e = doc["sections"][0]
+    assert (e["from_campaign"], e["to_campaign"]) == ("2026-03-10", "2026-09-08")
+    assert set(e["rails"]) == {"high", "low"}
+    assert json.loads((tmp_path / "hindcast.json").read_text())["sections"] == doc["sections"]
+    assert (tmp_path / f"{SECTION}_hindcast_1.png").stat().st_size > 10_000

@@ -213,10 +213,15 @@ def plot_hindcast(h, path: Path) -> Path:
 
 
 def write_figures(a: SectionAdvice, out: Path) -> dict[str, Path]:
-    """The PNGs of an analysed section, named ``<figure_stem>_<figure>.png``."""
+    """The PNGs of an analysed section, named ``<figure_stem>_<figure>.png``, and one hindcast
+    figure per pair of campaigns (``hindcast_<k>``)."""
     if a.diagnosis is None:
         return {}
-    return {name: fn(a, out / f"{figure_stem(a.section_id)}_{name}.png") for name, fn in FIGURES}
+    stem = figure_stem(a.section_id)
+    figures = {name: fn(a, out / f"{stem}_{name}.png") for name, fn in FIGURES}
+    for k, h in enumerate(a.hindcasts, 1):
+        figures[f"hindcast_{k}"] = plot_hindcast(h, out / f"{stem}_hindcast_{k}.png")
+    return figures
 
 
 # --------------------------------------------------------------------------------------------------
@@ -270,13 +275,44 @@ def _summary_table(doc: dict) -> str:
 
 def _interval_table(s: dict) -> str:
     rows = []
-    for name in ("current", "recommended"):
-        iv = s["interval"][name]
-        rows.append(f"<tr><td>{name}</td><td>{_f(iv['passes'], '{:,.0f}')}</td><td>{_f(iv['mgt'], '{:.2f}')}</td>"
-                    f"<td>{_f(iv['days'], '{:.0f}')}</td><td>{interval_text(iv)}</td><td>{html.escape(str(iv['limit'] or '—'))}</td>"
+    labels = {"current": "current rails", "standard": "ground to the standard template", "recommended": "recommended"}
+    for name in ("current", "standard", "recommended"):
+        iv = s["interval"].get(name)
+        if iv is None:
+            continue
+        band = iv.get("band") or {}
+        p10, p90 = ((band.get(k) or {}).get("days") for k in ("p10", "p90"))
+        rows.append(f"<tr><td>{labels[name]}</td><td>{_f(iv['passes'], '{:,.0f}')}</td><td>{_f(iv['mgt'], '{:.2f}')}</td>"
+                    f"<td>{_f(iv['days'], '{:.0f}')}</td><td>{_f(p10, '{:.0f}')} – {_f(p90, '{:.0f}')}</td>"
+                    f"<td>{interval_text(iv)}</td><td>{html.escape(str(iv['limit'] or '—'))}</td>"
                     f"<td>{html.escape(iv.get('note', ''))}</td></tr>")
-    return ("<table><tr><th>profile</th><th>vehicle passes</th><th>MGT</th><th>days</th><th>months</th><th>limit</th>"
-            "<th>note</th></tr>" + "".join(rows) + "</table>")
+    ratio = s["interval"].get("recommended_vs_standard")
+    tail = (f"<p>Recommended against the standard template: {ratio:.2f}× the P50 interval (Shi et al. report a "
+            "doubled re-profiling interval in the field).</p>" if ratio is not None else "")
+    return ("<table><tr><th>profile</th><th>vehicle passes (P50)</th><th>MGT</th><th>days</th><th>days P10 – P90</th>"
+            "<th>months</th><th>limit</th><th>note</th></tr>" + "".join(rows) + "</table>" + tail)
+
+
+def _hindcast_table(s: dict) -> str:
+    """Per pair of campaigns and rail: measured, predicted and calibrated growth, the factor."""
+    if not s.get("hindcast"):
+        cal = s.get("calibration", {})
+        return f"<p class='note'>{html.escape(cal.get('source', 'uncalibrated'))}</p>"
+    rows = []
+    for h in s["hindcast"]:
+        for role, r in h["rails"].items():
+            m, u, c = r["measured"], r["predicted_uncalibrated"], r["predicted_calibrated"]
+            rows.append(
+                f"<tr><td>{html.escape(h['from_campaign'])} → {html.escape(h['to_campaign'])}</td><td>{role}</td>"
+                f"<td>{h['mgt']:.2f}</td>"
+                + "".join(f"<td>{_f(x[key], fmt)}</td>" for key, fmt in (("side_wear_growth_mm", "{:.3f}"),
+                                                                           ("worn_area_growth_mm2", "{:.2f}"))
+                          for x in (m, u, c))
+                + f"<td>{r['calibration_factor']:.3g} [{r['calibration_band'][0]:.3g}, {r['calibration_band'][1]:.3g}]</td>"
+                f"<td>{r['profile_rms_mm_uncalibrated']:.3f} → {r['profile_rms_mm_calibrated']:.3f}</td></tr>")
+    return ("<table><tr><th>campaigns</th><th>rail</th><th>MGT</th><th>side wear measured (mm)</th><th>predicted</th>"
+            "<th>calibrated</th><th>worn area measured (mm²)</th><th>predicted</th><th>calibrated</th>"
+            "<th>factor [P10, P90]</th><th>profile RMS (mm) before → after</th></tr>" + "".join(rows) + "</table>")
 
 
 def _rail_table(s: dict) -> str:
@@ -318,6 +354,7 @@ def write_html(doc: dict, figures: dict[str, dict[str, Path]], path: Path) -> Pa
                          f"{s['fleet']['wheels_left']} + {s['fleet']['wheels_right']} measured wheels.</p>")
             parts.append(_rail_table(s))
             parts.append("<h3>Maintenance interval</h3>" + _interval_table(s))
+            parts.append("<h3>Hindcast: the wear engine against the measured history</h3>" + _hindcast_table(s))
             for name, p in figures.get(sid, {}).items():
                 parts.append(_img(p, f"{sid} {name}"))
         parts.append("</section>")

@@ -32,14 +32,18 @@ from ..errors import ParameterError
 from ..profiles import Profile
 from .update import ArcProfile, arc_resample, inward_normals
 
-CHANGE_STEP_MM = 0.1
-"""Arc-length spacing (mm) of the nodes at which a change of profile is taken."""
 BAND_FRACTION = 0.1
 """The worn band: where the measured (or predicted) change exceeds this fraction of its largest value."""
 MIN_BAND_DEPTH_MM = 0.02
 """…and at least this depth (mm): twice the noise of a MiniProf-class measurement (±0.01 mm)."""
 BAND_QUANTILES = (0.1, 0.9)
 """Quantiles of the bootstrap fits that bound the factor's band."""
+CHANGE_SMOOTHING_MM = 1.5
+"""Gaussian smoothing (σ, mm of arc) of the predicted and measured changes before they are compared:
+the engine's wear distribution carries the millimetre-scale scatter of its few contact patches per
+step, which a measured, smoothed change does not; compared unsmoothed, a least-squares fit of a
+scatter-free measurement by a scattered prediction comes out low (on a twin of known factor 0.3,
+0.21–0.25 without, see tests/test_hindcast.py)."""
 
 
 def normal_change_mm(start: ArcProfile, later: Profile) -> np.ndarray:
@@ -76,6 +80,19 @@ def state_at(passes: np.ndarray, states: np.ndarray, at_passes: float) -> np.nda
     i = int(np.clip(np.searchsorted(passes, at_passes) - 1, 0, passes.size - 2))
     t = (at_passes - passes[i]) / (passes[i + 1] - passes[i])
     return states[i] + t * (states[i + 1] - states[i])
+
+
+def smooth_change(change: np.ndarray, step_mm: float, sigma_mm: float = CHANGE_SMOOTHING_MM) -> np.ndarray:
+    """``change`` (…, nodes) smoothed along the arc by a Gaussian of ``sigma_mm``; NaN (not covered)
+    nodes stay NaN and do not enter their neighbours."""
+    c = np.asarray(change, dtype=float)
+    if sigma_mm <= 0.0:
+        return c.copy()
+    ok = np.isfinite(c)
+    w = gaussian_filter1d(ok.astype(float), sigma_mm / step_mm, axis=-1, mode="nearest")
+    v = gaussian_filter1d(np.where(ok, c, 0.0), sigma_mm / step_mm, axis=-1, mode="nearest")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(ok, v / w, np.nan)
 
 
 def _best_on_path(passes: np.ndarray, states: np.ndarray, measured: np.ndarray, traffic_passes: float) -> tuple[float, float, bool]:
@@ -126,7 +143,8 @@ class Calibration:
 
 def fit_wear_scale(start: ArcProfile, passes: np.ndarray, predicted: np.ndarray, measured: np.ndarray,
                    traffic_passes: float, *, noise_mm: float = 0.01, noise_step_mm: float = 0.2,
-                   noise_smoothing_mm: float = 0.5, n_bootstrap: int = 200, seed: int = 0) -> Calibration:
+                   noise_smoothing_mm: float = 0.5, n_bootstrap: int = 200, seed: int = 0,
+                   smoothing_mm: float = CHANGE_SMOOTHING_MM) -> Calibration:
     """Fit the scale k of the wear law so that the unscaled run's change at k·``traffic_passes``
     matches the measured change over the worn band.
 
@@ -136,9 +154,10 @@ def fit_wear_scale(start: ArcProfile, passes: np.ndarray, predicted: np.ndarray,
     each chainage (NaN where a node is not covered); ``traffic_passes``: the passes between the two
     measurements. ``noise_mm``: standard deviation of one measurement's heights, drawn every
     ``noise_step_mm`` and smoothed by ``noise_smoothing_mm`` as the measurements are (two
-    measurements per change: √2 of it)."""
+    measurements per change: √2 of it). Both changes are compared after :func:`smooth_change` by
+    ``smoothing_mm``; the RMS distances are those of the smoothed changes."""
     passes = np.asarray(passes, dtype=float)
-    predicted = np.atleast_2d(np.asarray(predicted, dtype=float))
+    predicted = smooth_change(np.atleast_2d(np.asarray(predicted, dtype=float)), start.step_mm, smoothing_mm)
     measured = np.atleast_2d(np.asarray(measured, dtype=float))
     if passes.size < 2 or predicted.shape[0] != passes.size or np.any(np.diff(passes) <= 0.0):
         raise ParameterError("the calibration needs at least two simulated states with increasing passes")
@@ -146,6 +165,7 @@ def fit_wear_scale(start: ArcProfile, passes: np.ndarray, predicted: np.ndarray,
         raise ParameterError(f"the traffic between the measurements must be positive, got {traffic_passes!r} passes")
     if measured.shape[1] != predicted.shape[1] or measured.shape[1] != start.s_mm.size:
         raise ParameterError("predicted and measured changes must be taken on the nodes of the start profile")
+    raw, measured = measured, smooth_change(measured, start.step_mm, smoothing_mm)
     mean = np.nanmean(measured, axis=0)
     covered = np.all(np.isfinite(predicted), axis=0) & np.isfinite(mean)
     band = worn_band(np.where(covered, mean, 0.0), np.where(covered, predicted[-1], 0.0)) & covered
@@ -163,12 +183,12 @@ def fit_wear_scale(start: ArcProfile, passes: np.ndarray, predicted: np.ndarray,
     span = float(start.s_mm[-1] - start.s_mm[0])
     coarse = np.arange(0.0, span + noise_step_mm, noise_step_mm)
     boot = []
-    rows = [m for m in measured if np.isfinite(m[band]).sum() >= 5]
+    rows = [m for m in raw if np.isfinite(m[band]).sum() >= 5]
     for _ in range(n_bootstrap):
         m = rows[rng.integers(len(rows))]
         noise = math.sqrt(2.0) * noise_mm * rng.standard_normal(coarse.size)
         noise = gaussian_filter1d(noise, noise_smoothing_mm / noise_step_mm, mode="nearest")
-        noisy = m + np.interp(start.s_mm - start.s_mm[0], coarse, noise)
+        noisy = smooth_change(m + np.interp(start.s_mm - start.s_mm[0], coarse, noise), start.step_mm, smoothing_mm)
         ok = np.isfinite(noisy[band])
         boot.append(_best_on_path(passes, p_band[:, ok], noisy[band][ok], traffic_passes)[0])
     lo, hi = (float(q) for q in np.quantile(boot, BAND_QUANTILES)) if boot else (k, k)
@@ -178,5 +198,5 @@ def fit_wear_scale(start: ArcProfile, passes: np.ndarray, predicted: np.ndarray,
                        float(noise_mm), int(n_bootstrap))
 
 
-__all__ = ["BAND_FRACTION", "BAND_QUANTILES", "CHANGE_STEP_MM", "Calibration", "MIN_BAND_DEPTH_MM", "fit_wear_scale",
-           "normal_change_mm", "state_at", "worn_band"]
+__all__ = ["BAND_FRACTION", "BAND_QUANTILES", "CHANGE_SMOOTHING_MM", "Calibration", "MIN_BAND_DEPTH_MM", "fit_wear_scale",
+           "normal_change_mm", "smooth_change", "state_at", "worn_band"]
