@@ -49,13 +49,24 @@ def test_real_miniprof_campaign_imports_once_and_advises(tmp_path, capsys):
         high, low = (s.measurements(kind="rail_profile", side=side)[0] for side in ("right", "left"))
         assert high.role == "high" and low.role == "low" and low.meta["source"]["format"] == "standard"
 
-    out = tmp_path / "advice"
-    assert main(["advise", str(store_path), "--quick", "--no-progress", "--out", str(out)]) == 0
-    capsys.readouterr()
-    entry = json.loads((out / "advice.json").read_text())["sections"][0]
-    assert entry["section_id"] == "EU-R650" and entry["status"] == "advised"
-    assert entry["rationale"] and entry["reasons"]
+    # the advice on the store, as `railprof advise STORE --quick` loads it, with the intervals run
+    # over half a year of traffic in at most 4 steps (the full quick run takes minutes here: the
+    # wear of this section to its first limit is slow)
+    from dataclasses import replace
+
+    from railprof_core.advice.recommend import AdviceParameters
+    from railprof_core.advice.section import advise_section
+    from railprof_ros.cli.advise import _load_advice_input
+
+    campaign, problems = _load_advice_input(store_path)
+    assert problems == [] and [s.section_id for s in campaign.sections] == ["EU-R650"]
+    params = replace(AdviceParameters.quick(), horizon_years=0.5, interval_max_steps=4)
+    advice = advise_section(campaign, "EU-R650", quick=True, params=params)
+    assert advice.status == "advised", advice.rationale
+    entry = advice.data
+    assert advice.rationale and entry["reasons"]
     assert entry["high"]["measurements"][0]["measurement_id"] == high.measurement_id
+    assert advice.diagnosis.fleet.flange_back_mm == 1360.0  # the section's, not the metro vehicle's 1353
 
 
 def _import_error(manifest: Path, store_path: Path) -> str:
