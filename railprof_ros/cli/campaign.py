@@ -14,8 +14,9 @@ def cmd_import(args) -> int:
     if args.json:
         print(json.dumps(summary.to_dict(), indent=1))
     else:
-        print(f"{args.store}: {len(summary.sections)} section(s) written, {len(summary.stored)} measurement(s) "
-              f"stored, {len(summary.duplicates)} already stored, {len(summary.conflicts)} in conflict (kept as stored)")
+        print(f"{args.store}: section(s) {', '.join(summary.sections) or 'none'} written (new or updated), "
+              f"{len(summary.stored)} measurement(s) stored, {len(summary.duplicates)} already stored, "
+              f"{len(summary.conflicts)} in conflict (kept as stored)")
         for mid in summary.conflicts:
             print(f"  conflict: {mid} was stored before with other content; the stored version is kept")
     return 0
@@ -34,7 +35,8 @@ def cmd_export(args) -> int:
         counts = export_campaign(store, args.out)
     print(json.dumps(counts) if args.json else
           f"wrote {args.out}/manifest.csv ({counts['measurements']} measurements), sections.csv "
-          f"({counts['sections']}), irregularities.csv ({counts['irregularities']})")
+          f"({counts['sections']})" + (f", irregularities.csv ({counts['irregularities']})" if counts["irregularities"]
+                                       else "; no irregularities"))
     return 0
 
 
