@@ -6,14 +6,20 @@ day of 137.3 kN axles at 50 km/h), LM on CHN60 worn as the sample's parametric w
 crown; low rail 0.2 mm on the crown), Tγ/A U75V, no irregularity, one core, after JIT warm-up. The
 wear loop runs until the side wear of the high rail reaches 3.5 mm (0.6 mm more; the other limits
 off) with the adaptive steps of `railprof wear --to-limit` (:data:`railprof_core.wear.runs.TO_LIMIT_DEPTH_MM`,
-0.05 mm first, 0.2 mm cap), and again with both halved. Prints one JSON object: per run the wall
-time, steps taken, their depths and the interval (passes, MGT, days); ``halving_change_percent``.
+0.0125 mm first, 0.05 mm cap); ``--halving`` runs it again with both halved. Prints one JSON
+object: per run the wall time, steps taken, their depths and the interval (passes, MGT, days);
+with ``--halving`` also ``halving_change_percent``.
+
+Measured (2 cores shared with other jobs): 21,581 passes (1.21 MGT, 15.0 days) in 56 steps,
+297 s; halved 22,602 passes in 89 steps, +4.7 %. From 0.05 / 0.2 mm: 19,935 passes in 12 steps
+(37 s), halved 24,398 in 24, +22 %.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
@@ -44,10 +50,13 @@ def _run(first_mm: float, cap_mm: float) -> dict:
 
 def main() -> None:
     predict_rail_wear(SECTION, LM, HIGH, LOW, steps=1, quick=True)  # JIT warm-up
-    runs = [_run(*TO_LIMIT_DEPTH_MM), _run(*(0.5 * d for d in TO_LIMIT_DEPTH_MM))]
-    a, b = (r["interval"]["passes"] for r in runs)
-    print(json.dumps({"section": SECTION.section_id, "side_wear_limit_mm": LIMITS.side_wear_mm, "runs": runs,
-                      "halving_change_percent": 100.0 * (b - a) / a if a and b else None}, indent=1))
+    runs = [_run(*TO_LIMIT_DEPTH_MM)]
+    out = {"section": SECTION.section_id, "side_wear_limit_mm": LIMITS.side_wear_mm, "runs": runs}
+    if "--halving" in sys.argv[1:]:
+        runs.append(_run(*(0.5 * d for d in TO_LIMIT_DEPTH_MM)))
+        a, b = (r["interval"]["passes"] for r in runs)
+        out["halving_change_percent"] = 100.0 * (b - a) / a if a and b else None
+    print(json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":

@@ -150,7 +150,7 @@ def test_cli_to_limit_beyond_the_horizon(capsys):
             "--passes-per-day", "180", "--to-limit", "--horizon-years", "0.01"]
     assert main(args + ["--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    # 0.01 years of 180 passes a day: 657.45 passes, within the first 0.05 mm step on new rails
+    # 0.01 years of 180 passes a day: 657.45 passes, within the first 0.0125 mm step on new rails
     assert out["interval"]["beyond_horizon_passes"] == pytest.approx(0.01 * 365.25 * 180.0)
     assert out["interval"]["passes"] is None and out["horizon_years"] == 0.01 and len(out["steps"]) == 1
     assert main(args) == 0

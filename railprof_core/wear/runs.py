@@ -21,10 +21,13 @@ from .interval import MaintenanceInterval, MaintenanceLimits, default_horizon_pa
 from .prediction import WearPrediction, WearSettings, predict_rail_wear
 from .wearmap import wear_map
 
-TO_LIMIT_DEPTH_MM = (0.05, 0.2)
-"""First depth and cap (mm at the deepest point) of the adaptive steps of a run to the limit: the
-advisor's two depths per step (:data:`railprof_core.advice.recommend.WEAR_DEPTH_PER_STEP_MM`), the
-small one while the profile runs in, the large one once its wear per pass has settled."""
+TO_LIMIT_DEPTH_MM = (0.0125, 0.05)
+"""First depth and cap (mm at the deepest point) of the adaptive steps of a run to the limit.
+Measured on benchmarks/wear_to_limit.py (quick S1-R300 run, side wear 2.91 → 3.5 mm): halving
+both moves the interval by +4.7 % from these (21,581 → 22,602 passes, 56 and 89 steps), by +22 %
+from the advisor's 0.05 / 0.2 mm (:data:`railprof_core.advice.recommend.WEAR_DEPTH_PER_STEP_MM`;
+19,935 → 24,398 passes, 12 and 24 steps): larger steps overshoot the wear of a profile that is
+still changing shape."""
 
 
 def curve_section(radius_m: float, cant_mm: float, curve_length_m: float, transition_length_m: float,
