@@ -10,8 +10,8 @@ off) with the adaptive steps of `railprof wear --to-limit` (:data:`railprof_core
 object: per run the wall time, steps taken, their depths and the interval (passes, MGT, days);
 with ``--halving`` also ``halving_change_percent``.
 
-Measured (2 cores shared with other jobs): 21,581 passes (1.21 MGT, 15.0 days) in 56 steps,
-297 s; halved 22,602 passes in 89 steps, +4.7 %. From 0.05 / 0.2 mm: 19,935 passes in 12 steps
+Measured: 21,581 passes (1.21 MGT, 15.0 days) in 56 steps, 157 s (297 s with the 2 cores shared
+with other jobs); halved 22,602 passes in 89 steps, +4.7 %. From 0.05 / 0.2 mm: 19,935 passes in 12 steps
 (37 s), halved 24,398 in 24, +22 %.
 """
 
