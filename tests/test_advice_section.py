@@ -68,14 +68,24 @@ def test_no_recommendation_adds_metal(worn_advice):
 
 
 def test_interval_entries(worn_advice):
+    # issue 13 §3: every interval is run to the limit (never extrapolated), with its P10/P90 band,
+    # or "beyond H years"; the standard template is the third line
     iv = worn_advice.data["interval"]
-    for name in ("current", "recommended"):
+    for name in ("current", "standard", "recommended"):
         entry = iv[name]
-        assert set(entry) >= {"passes", "mgt", "days", "limit", "note"}
+        assert set(entry) >= {"passes", "mgt", "days", "limit", "note", "band", "beyond_horizon_years"}
+        assert entry["extrapolated"] is False and "too far" not in entry["note"]
         if entry["days"] is not None:
             assert entry["days"] >= 0.0 and entry["mgt"] >= 0.0 and entry["limit"]
+            for q in ("p10", "p90"):  # uncalibrated in quick mode: the band is the interval itself
+                assert entry["band"][q]["days"] == pytest.approx(entry["days"])
         else:
-            assert entry["note"]  # says why there is no number
+            assert entry["beyond_horizon_years"] == 10.0 or entry["limit"] is None
+    assert iv["standard"]["template"] == "CHN60"
+    cal = worn_advice.data["calibration"]
+    assert cal["calibrated"] is False and "quick mode" in cal["source"]
+    assert worn_advice.data["hindcast"] == []
+    assert any("uncalibrated" in r for r in worn_advice.data["reasons"])
 
 
 def test_matched_section_needs_no_grinding():

@@ -5,7 +5,6 @@ checked on a twin whose later measurement the engine itself produced with a know
 import json
 from dataclasses import replace
 
-import numpy as np
 import pytest
 
 from railprof_core.advice.hindcast import hindcast_section, twin_campaign
@@ -13,7 +12,9 @@ from railprof_core.campaign.sample import sample_campaign
 
 SECTION = "S3-R650"  # the least worn curve: the shortest runs
 VEHICLE = "metro-b"
-K_TRUE = (0.3, 0.5)  # (high, low) factors of the twin
+K_TRUE = 0.3  # the twin's factor, both rails
+CAP_MM = 0.25  # coarser steps than the advisor's (0.05 mm): the identity of a scaled law holds at any
+# step size, and the fit, not the engine's step convergence, is under test here
 
 
 def _only(campaign, section_id):
@@ -25,20 +26,20 @@ def _only(campaign, section_id):
 def three():
     """S3 of the sample line measured in three campaigns 182 days apart (parametric wear)."""
     return hindcast_section(_only(sample_campaign(7, campaigns=3), SECTION), SECTION, vehicle=VEHICLE,
-                            n_bootstrap=50)
+                            n_bootstrap=50, depth_cap_mm=CAP_MM)
 
 
 @pytest.fixture(scope="module")
 def twin():
     c = _only(sample_campaign(7), SECTION)
-    return hindcast_section(twin_campaign(c, SECTION, K_TRUE, vehicle=VEHICLE, seed=3), SECTION, vehicle=VEHICLE,
-                            n_bootstrap=50)
+    return hindcast_section(twin_campaign(c, SECTION, K_TRUE, vehicle=VEHICLE, seed=3, depth_cap_mm=CAP_MM), SECTION,
+                            vehicle=VEHICLE, n_bootstrap=50, depth_cap_mm=CAP_MM)
 
 
 def test_twin_recovers_the_factor_within_10_percent(twin):
     # issue 13 §2: the engine's own wear with a known factor plus MiniProf-class noise (0.01 mm)
     (h,) = twin
-    for role, k in zip(("high", "low"), K_TRUE):
+    for role, k in (("high", K_TRUE), ("low", K_TRUE)):
         cal = h.rails[role].calibration
         assert cal.bracketed
         assert cal.factor == pytest.approx(k, rel=0.10), role

@@ -11,6 +11,16 @@ from railprof_core.wear import WearSettings, predict_rail_wear
 from test_wear_prediction import R600
 
 
+def _assert_same_path(one, scaled, k: float) -> None:
+    """``scaled`` (law × k) passes through the profiles of ``one`` (unscaled) after 1/k of its passes."""
+    np.testing.assert_allclose(scaled.cumulative_passes * k, one.cumulative_passes, rtol=1e-10)
+    for p in range(1, len(one.steps) + 1):
+        for rail in (0, 1):
+            for j in (0, one.chainage_m.size - 1):
+                np.testing.assert_allclose(scaled.arcs[p][rail][j].z_mm, one.arcs[p][rail][j].z_mm, atol=1e-9)
+    np.testing.assert_allclose(scaled.worn_area_mm2(), one.worn_area_mm2(), rtol=1e-9, atol=1e-12)
+
+
 def test_a_scaled_law_runs_through_the_unscaled_profiles_after_scaled_traffic():
     # Exact identity of the loop with steps sized by depth: every step applies the same depth, so a
     # law scaled by k reaches the unscaled run's profiles after 1/k of its passes.
@@ -19,12 +29,7 @@ def test_a_scaled_law_runs_through_the_unscaled_profiles_after_scaled_traffic():
                                  settings=WearSettings(max_depth_per_step_mm=0.05, wear_scale=k))
             for k in (1.0, 0.3)}
     one, scaled = runs[1.0], runs[0.3]
-    np.testing.assert_allclose(scaled.cumulative_passes * 0.3, one.cumulative_passes, rtol=1e-10)
-    for p in (1, 2):
-        for rail in (0, 1):
-            for j in (0, one.chainage_m.size - 1):
-                np.testing.assert_allclose(scaled.arcs[p][rail][j].z_mm, one.arcs[p][rail][j].z_mm, atol=1e-9)
-    np.testing.assert_allclose(scaled.worn_area_mm2(), one.worn_area_mm2(), rtol=1e-9, atol=1e-12)
+    _assert_same_path(one, scaled, 0.3)
 
 
 def test_per_rail_scales_apply_to_their_rail():
@@ -60,12 +65,7 @@ def test_a_scaled_law_runs_through_the_unscaled_profiles_with_adaptive_steps():
     depths = [s.depth_mm for s in one.steps]
     assert depths == pytest.approx([0.02, 0.04], rel=1e-12)
     np.testing.assert_allclose([s.depth_mm for s in scaled.steps], depths, rtol=1e-10)
-    np.testing.assert_allclose(scaled.cumulative_passes * 0.3, one.cumulative_passes, rtol=1e-10)
-    for p in (1, 2):
-        for rail in (0, 1):
-            for j in (0, one.chainage_m.size - 1):
-                np.testing.assert_allclose(scaled.arcs[p][rail][j].z_mm, one.arcs[p][rail][j].z_mm, atol=1e-9)
-    np.testing.assert_allclose(scaled.worn_area_mm2(), one.worn_area_mm2(), rtol=1e-9, atol=1e-12)
+    _assert_same_path(one, scaled, 0.3)
 
 
 def test_normal_change_of_a_lens_is_its_depth():

@@ -29,18 +29,19 @@ import numpy as np
 
 from ..campaign.model import Campaign, RailMeasurement, Section
 from ..frames import Side
-from ..profiles import Profile, ProfileKind, clean_profile, wear_measures
+from ..profiles import Profile, ProfileKind, align_to_nominal, clean_profile, wear_measures
 from ..wear import WearSettings, predict_rail_wear
 from ..wear.calibration import Calibration, fit_wear_scale, normal_change_mm, state_at
 from ..wear.update import arc_resample, inward_normals
 from .diagnose import (CAMPAIGN_GAP_DAYS, AdviceInputError, aligned_measurement, campaign_groups, fleet_of,
                        high_side_of, mean_profile, smoothed)
 
-FIRST_DEPTH_MM = 0.02
-"""Deepest wear of the first step (mm): a tenth of the advisor's steps, for the run-in of the measured rails."""
-DEPTH_CAP_MM = 0.25
+FIRST_DEPTH_MM = 0.0125
+"""Deepest wear of the first step (mm), for the run-in of the measured rails: the advisor's intervals'."""
+DEPTH_CAP_MM = 0.05
 """Largest deepest wear of a step (mm) once the profile has run in (adaptive steps,
-:attr:`railprof_core.wear.WearSettings.depth_cap_mm`); the advisor's interval steps use 0.2 mm."""
+:attr:`railprof_core.wear.WearSettings.depth_cap_mm`): the advisor's intervals' (where halving the
+steps moved an interval by 4.7 %), so that the factor is fitted on the path the intervals take."""
 OVERSHOOT = 1.6
 """The run goes on until the engine has worn this multiple of the measured worn-area growth on both rails."""
 MAX_STEPS = 120
@@ -174,16 +175,19 @@ def _pair_rails(section: Section, side: Side, role: str, older: list[RailMeasure
         raise AdviceInputError(f"section {section.section_id!r}: the {role} ({side.value}) rail is not measured in both "
                                "campaigns")
     pa = [aligned_measurement(m, nominal)[0] for m in a]
-    pb = [aligned_measurement(m, nominal)[0] for m in b]
+    label = f"{section.section_id} {role} rail"
+    earlier = mean_profile(pa, f"{label} {campaign_label(a[0].time_s)} (mean)")
+    # the later rails aligned to the earlier ones on the unworn field side, not each to the nominal:
+    # two alignments to the nominal differ by their residuals (a 1.8 mrad, 0.05 mm difference moved a
+    # twin's worn area by 3.4 of 6 mm², tests/test_hindcast.py), and only the change is wanted
+    pb = [aligned_measurement(m, earlier)[0] for m in b]
     pairs = []
     for i, m in enumerate(a):
         j = int(np.argmin([abs(n.chainage_m - m.chainage_m) for n in b]))
         if abs(b[j].chainage_m - m.chainage_m) <= 5.0:
             pairs.append((pa[i], pb[j]))
     noise = float(np.median([measurement_noise_mm(clean_profile(m.profile)[0]) for m in a + b]))
-    label = f"{section.section_id} {role} rail"
-    return _RailPair(side, role, mean_profile(pa, f"{label} {campaign_label(a[0].time_s)} (mean)"),
-                     mean_profile(pb, f"{label} {campaign_label(b[0].time_s)} (mean)"),
+    return _RailPair(side, role, earlier, mean_profile(pb, f"{label} {campaign_label(b[0].time_s)} (mean)"),
                      tuple(p for p, _ in pairs), tuple(q for _, q in pairs), noise)
 
 
@@ -331,8 +335,9 @@ def twin_campaign(campaign: Campaign, section_id: str, factor: float | tuple[flo
     (one, or high and low): the section's first two campaigns as measured, except that the second
     campaign's rails are replaced by the engine's prediction from the first (started as the hindcast
     starts: the mean of the first campaign's rails, the period's wheels, the traffic between the
-    campaigns, the law scaled by ``factor``), resampled every 0.2 mm along the profile with Gaussian
-    noise of ``noise_mm`` (MiniProf-class) at every chainage of the second campaign. The hindcast of
+    campaigns, the law scaled by ``factor``): at every chainage of the second campaign, the first
+    campaign's profile of the nearest chainage worn by the predicted change, resampled every 0.2 mm
+    along the profile with Gaussian noise of ``noise_mm`` (MiniProf-class). The hindcast of
     the twin must recover ``factor`` (tests/test_hindcast.py)."""
     from ..profiles import resample_profile, standard_profile
 
@@ -357,11 +362,20 @@ def twin_campaign(campaign: Campaign, section_id: str, factor: float | tuple[flo
     rng = np.random.default_rng(seed)
     index = {"high": pred.high, "low": pred.low}
     twins = []
+    change = {}
+    for role in sides:
+        start = arc_resample(starts[role])
+        change[role] = (start, state_at(pred.cumulative_passes, _along_run(pred, index[role], start, nominal)[0], passes))
     for m in newer:
         role = "high" if m.side is sides["high"] else "low"
-        start = arc_resample(starts[role])
-        changes = _along_run(pred, index[role], start, nominal)[0]
-        later = _profile_from_change(start, state_at(pred.cumulative_passes, changes, passes), m.measurement_id)
+        # the earlier measurement of this chainage, cleaned and aligned but not smoothed (the
+        # hindcast smooths the twin once, as a real measurement), worn by the engine's change
+        first = min((o for o in older if o.side is m.side), key=lambda o: abs(o.chainage_m - m.chainage_m))
+        base = arc_resample(align_to_nominal(clean_profile(first.profile)[0], nominal).profile)
+        start, d = change[role]
+        ok = np.isfinite(d)
+        later = _profile_from_change(base, np.interp(base.s_mm, start.s_mm[ok], d[ok], left=0.0, right=0.0),
+                                     m.measurement_id)
         q = resample_profile(later, 0.2, along="arc")
         noisy = q.replace(z_mm=q.z_mm + rng.normal(0.0, noise_mm, q.n_points), side=m.side,
                           source=f"twin of {m.measurement_id}: wear engine ×{factor}", meta=m.profile.meta)

@@ -75,8 +75,10 @@ class AdviceParameters:
     ``hindcast`` and two campaigns or more (:mod:`.hindcast`); the comparison of the candidates'
     wear with the current rails' by :func:`check_wear` (``wear_steps`` fine steps of the wear
     engine's quick settings); the intervals of the current, recommended and standard-template rails
-    run to the first limit or ``horizon_years`` (:func:`interval_to_limit`, adaptive steps up to
-    ``interval_depth_cap_mm``, at most ``interval_max_steps``).
+    run to the first limit or ``horizon_years`` (:func:`interval_to_limit`, adaptive steps from
+    ``interval_first_depth_mm`` up to ``interval_depth_cap_mm``, at most ``interval_max_steps``: the
+    defaults are the depths at which halving the steps moved a quick S1-R300 interval by 4.7 %, where
+    0.05/0.2 mm moved it by 22 %, benchmarks/wear_to_limit.py; quick mode takes 0.05/0.5 mm).
     """
 
     max_removal_mm: float = 2.5
@@ -106,8 +108,9 @@ class AdviceParameters:
     quick_mode: bool = False
     hindcast: bool = True
     horizon_years: float = 10.0
-    interval_depth_cap_mm: float = 0.25
-    interval_max_steps: int = 80
+    interval_first_depth_mm: float = 0.0125
+    interval_depth_cap_mm: float = 0.05
+    interval_max_steps: int = 300
 
     @classmethod
     def quick(cls) -> "AdviceParameters":
@@ -116,7 +119,8 @@ class AdviceParameters:
         steps to the limit."""
         return cls(mars_evaluations=250, max_curve_m=40.0, tangent_m=15.0, dt_s=2e-4,
                    diagnosis_dy_mm=0.2, verify_candidates=1, verify_crown=False, crown_candidates=1, wear_steps=2,
-                   quick_mode=True, hindcast=False, interval_depth_cap_mm=0.5)
+                   quick_mode=True, hindcast=False, interval_first_depth_mm=0.05, interval_depth_cap_mm=0.5,
+                   interval_max_steps=40)
 
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
@@ -566,10 +570,6 @@ def check_wear(diag: SectionDiagnosis, rail_high: Profile, rail_low: Profile, li
     return None, "wear prediction failed (" + "; ".join(errors) + ")"
 
 
-INTERVAL_FIRST_DEPTH_MM = 0.02
-"""Deepest wear of the first step of a run to the limit (mm): the run-in of a ground or worn rail."""
-
-
 STANDARD_BAND_SLOPE = 1.0
 """The standard template is restored where the nominal head slopes by less than this (45°): the
 crown and the gauge corner, not the gauge face."""
@@ -610,7 +610,7 @@ def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Prof
     """The maintenance interval of a rail pair: the calibrated wear loop (``diag.law``) run until
     the first limit is crossed or the horizon (``params.horizon_years`` of the section's traffic) is
     reached (:func:`railprof_core.wear.interval.run_to_limit`, quick settings, adaptive steps from
-    :data:`INTERVAL_FIRST_DEPTH_MM` to ``params.interval_depth_cap_mm``), with the tread contact-jump
+    ``params.interval_first_depth_mm`` to ``params.interval_depth_cap_mm``), with the tread contact-jump
     limit of :func:`assess` evaluated on every state (crossed when two consecutive states exceed it). The band: by the identity of a scaled law (the
     profiles of scale k are those of scale k' after k'/k of the passes), the interval under the
     calibration band's factors of the governing rail is the interval × k / k_high (P10) and
@@ -640,7 +640,7 @@ def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Prof
             # undoes does not end the interval; the rails as they are (state 0) count alone
             return jump_of(pred, p) if p == 0 else float(np.fmin(jump_of(pred, p), jump_of(pred, p - 1)))
         extra = (ExtraLimit("contact_jump", float(jump_limit_mm), tread_jump),)
-    settings = WearSettings(vehicle=veh.name, max_depth_per_step_mm=INTERVAL_FIRST_DEPTH_MM,
+    settings = WearSettings(vehicle=veh.name, max_depth_per_step_mm=params.interval_first_depth_mm,
                             depth_cap_mm=params.interval_depth_cap_mm, wear_scale=law.factors)
     try:
         pred, iv = run_to_limit(section, diag.fleet.mean, rail_high, rail_low, limits, horizon * reach,
@@ -994,6 +994,6 @@ def _choose(checks: list[CandidateCheck], order: list[int], dyn_current: Dynamic
 
 __all__ = ["AdviceParameters", "Assessment", "CONICITY_LIMITS", "CROWN_RADII_MM", "CandidateCheck", "CrownStart", "DQ_LIMIT", "DynamicsCheck", "RRD_RANGE_MM",
            "RailDesign", "Recommendation", "SETTLE_M", "WearCheck", "YQ_LIMIT", "assess", "check_dynamics",
-           "COMPARE_DEPTH_PER_STEP_MM", "CROWN_CANDIDATE", "INTERVAL_FIRST_DEPTH_MM", "STANDARD_BAND_SLOPE", "check_wear",
+           "COMPARE_DEPTH_PER_STEP_MM", "CROWN_CANDIDATE", "STANDARD_BAND_SLOPE", "check_wear",
            "interval_to_limit", "standard_rails", "conicity_limit", "design_jumps", "with_tread_jump_limit", "control_sets", "crown_region", "crown_starts", "crown_template", "maintenance_limits", "recommend", "rail_design",
            "section_speed_kmh", "vehicle_for"]
