@@ -86,6 +86,7 @@ def test_segfault_speed_is_refused_with_the_range():
     (["bag", "info", "a_file"], "is a file; a bag is a rosbag2 directory"),
     (["bag", "info", "a_dir"], "cannot read the bag"),
     (["bag", "info", "garbled_bag"], "cannot read the bag"),
+    (["profile", "show", "all_nan.txt"], "0 finite points (6 of 6 are not finite numbers: NaN or inf)"),
 ])
 def test_user_errors_are_one_line(capsys, monkeypatch, tmp_path, argv, needle):
     monkeypatch.chdir(tmp_path)
@@ -93,6 +94,7 @@ def test_user_errors_are_one_line(capsys, monkeypatch, tmp_path, argv, needle):
     (tmp_path / "a_dir").mkdir()
     (tmp_path / "a_dir" / "noise.mcap").write_bytes(np.random.default_rng(1).bytes(4000))
     (tmp_path / "binary.dat").write_bytes(bytes(range(256)) * 8)
+    (tmp_path / "all_nan.txt").write_text("nan NaN\n" * 6)  # was "unknown profile format"
     garbled = tmp_path / "garbled_bag"
     garbled.mkdir()
     (garbled / "metadata.yaml").write_text((ROOT / "bags" / "sample_campaign" / "metadata.yaml").read_text())

@@ -184,7 +184,8 @@ def _detect(path: Path, text: str) -> str:
             f"{path}: extension {path.suffix!r} means {by_ext}, but the file has none of its markers "
             "(SIMPACK point.begin / MiniProf Key=Value header); the file is cut short or not that format"
         )
-    if re.search(r"^\s*[-+]?\d*[.,]?\d+(?:[eE][-+]?\d+)?\s*[,;\t ]\s*[-+]?\d*[.,]?\d+", text, re.M):
+    number = r"(?:[-+]?\d*[.,]?\d+(?:[eE][-+]?\d+)?|[-+]?(?:nan|inf))"  # NaN is a number here: cleaning reports it
+    if re.search(rf"^\s*{number}\s*[,;\t ]\s*{number}", text, re.M | re.I):
         return "columns"
     raise ProfileFormatError(
         f"{path}: unknown profile format; railprof reads MiniProf .whl/.ban/.mpt, SIMPACK .prw/.prr "
@@ -636,7 +637,8 @@ def _to_profile(
     finite = np.isfinite(raw.u) & np.isfinite(raw.v)
     u, v = raw.u[finite], raw.v[finite]
     if u.size < MIN_POINTS:
-        raise ProfileFormatError(f"{label}: {u.size} points; at least {MIN_POINTS} are needed")
+        dropped = f" ({raw.u.size - u.size} of {raw.u.size} are not finite numbers: NaN or inf)" if u.size < raw.u.size else ""
+        raise ProfileFormatError(f"{label}: {u.size} finite points{dropped}; at least {MIN_POINTS} are needed")
     try:
         check_lateral_extent(u, label)
     except ProfileError as err:
