@@ -38,8 +38,7 @@ def sample_run(tmp_path_factory):
 
 def test_quick_run_of_the_sample_campaign(sample_run):
     rc, out, wall, doc = sample_run
-    assert rc == 0
-    assert wall < 60.0, f"--quick took {wall:.1f} s"
+    assert rc == 0  # its wall time is measured in benchmarks/advise.py, not here
     assert doc["quick"] is True and doc["source"] == str(SAMPLE_BAG)
     ids = [s["section_id"] for s in doc["sections"]]
     assert ids == ["S1-R300", "S2-R450", "S3-R650"]

@@ -12,7 +12,8 @@ from railprof_core.campaign.sample import sample_campaign
 
 SECTION = "S3-R650"  # the least worn curve: the shortest runs
 VEHICLE = "metro-b"
-K_TRUE = 0.3  # the twin's factor, both rails
+K_TRUE = 0.6  # the twin's factor, both rails
+SPACING = 120.0  # days between the three campaigns (182 would wear the R300 curve's head through)
 CAP_MM = 0.25  # coarser steps than the advisor's (0.05 mm): the identity of a scaled law holds at any
 # step size, and the fit, not the engine's step convergence, is under test here
 
@@ -24,8 +25,9 @@ def _only(campaign, section_id):
 
 @pytest.fixture(scope="module")
 def three():
-    """S3 of the sample line measured in three campaigns 182 days apart (parametric wear)."""
-    return hindcast_section(_only(sample_campaign(7, campaigns=3), SECTION), SECTION, vehicle=VEHICLE,
+    """S3 of the sample line measured in three campaigns 120 days apart (parametric wear)."""
+    return hindcast_section(_only(sample_campaign(7, campaigns=3, spacing_days=SPACING), SECTION), SECTION,
+                            vehicle=VEHICLE,
                             n_bootstrap=50, depth_cap_mm=CAP_MM)
 
 
@@ -49,14 +51,14 @@ def test_twin_recovers_the_factor_within_10_percent(twin):
 
 
 def test_one_pair_per_consecutive_campaigns_and_the_contract(three):
-    assert [(h.from_campaign, h.to_campaign) for h in three] == [("2026-03-10", "2026-09-08"),
-                                                                 ("2026-09-08", "2027-03-09")]
+    assert [(h.from_campaign, h.to_campaign) for h in three] == [("2026-03-10", "2026-07-08"),
+                                                                 ("2026-07-08", "2026-11-05")]
     for h in three:
         d = h.to_dict()
         assert {"section_id", "from_campaign", "to_campaign", "mgt", "rails"} <= set(d)
-        assert d["days"] == pytest.approx(182.0, abs=0.01)
+        assert d["days"] == pytest.approx(SPACING, abs=0.01)
         # MGT of the section's traffic between the dates: 960 metro B cars a day, 4 × 137.3 kN axles
-        assert d["mgt"] == pytest.approx(182.0 * 960 * 4 * 137.3e3 / 9.80665 / 1e9, rel=1e-6)
+        assert d["mgt"] == pytest.approx(SPACING * 960 * 4 * 137.3e3 / 9.80665 / 1e9, rel=1e-6)
         for role in ("high", "low"):
             r = d["rails"][role]
             for key in ("measured", "predicted_uncalibrated", "predicted_calibrated"):
@@ -67,7 +69,7 @@ def test_one_pair_per_consecutive_campaigns_and_the_contract(three):
 
 def test_measured_growth_is_the_parametric_wear(three):
     # the sample's documented wear (railprof_core.campaign.sample): the low rail's crown lens grows
-    # 0.05 mm/MGT × 300/R, i.e. 0.05 × 300/650 × 9.78 MGT = 0.226 mm normal to the crown in 182 days
+    # 0.05 mm/MGT × 300/R, i.e. 0.05 × 300/650 × 6.45 MGT = 0.149 mm normal to the crown in 120 days
     # (the chainages' factors 1 ± 10 % average out to within a few per cent)
     mgt = three[0].mgt
     crown = three[0].rails["low"].measured.vertical_wear_growth_mm
@@ -93,7 +95,8 @@ def test_calibrated_worn_area_of_the_high_rail_matches(three):
 def test_cli_hindcast_of_the_sample_bag(capsys, tmp_path):
     from railprof_ros.cli import main
 
-    rc = main(["hindcast", "--sections", SECTION, "--json", "--out", str(tmp_path), "--no-progress"])
+    rc = main(["hindcast", "--sections", SECTION, "--json", "--out", str(tmp_path), "--no-progress",
+               "--depth-cap-mm", str(CAP_MM)])
     doc = json.loads(capsys.readouterr().out)
     assert rc == 0 and [e["section_id"] for e in doc["sections"]] == [SECTION]
     e = doc["sections"][0]

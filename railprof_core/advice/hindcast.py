@@ -31,7 +31,7 @@ from ..campaign.model import Campaign, RailMeasurement, Section
 from ..frames import Side
 from ..profiles import Profile, ProfileKind, align_to_nominal, clean_profile, wear_measures
 from ..wear import WearSettings, predict_rail_wear
-from ..wear.calibration import Calibration, fit_wear_scale, normal_change_mm, state_at
+from ..wear.calibration import Calibration, fit_wear_scale, nan_mean, normal_change_mm, state_at
 from ..wear.update import arc_resample, inward_normals
 from .diagnose import (CAMPAIGN_GAP_DAYS, AdviceInputError, aligned_measurement, campaign_groups, fleet_of,
                        high_side_of, mean_profile, smoothed)
@@ -216,7 +216,7 @@ def _along_run(pred, rail: int, start, nominal: Profile) -> tuple[np.ndarray, np
     changes, measures = [], []
     for p in range(len(pred.steps) + 1):
         profiles = [smoothed(clean_profile(pred.profile(p, rail, j))[0]) for j in range(pred.chainage_m.size)]
-        changes.append(np.nanmean([normal_change_mm(start, q) for q in profiles], axis=0))
+        changes.append(nan_mean([normal_change_mm(start, q) for q in profiles], axis=0))
         ms = [wear_measures(q, nominal, gauge_depth_mm=pred.settings.gauge_depth_mm) for q in profiles]
         measures.append(np.mean([(m.side_wear_mm, m.vertical_wear_mm, m.worn_area_mm2) for m in ms], axis=0))
     return np.array(changes), np.array(measures)
@@ -270,7 +270,7 @@ def hindcast_pair(campaign: Campaign, section: Section, older: list[RailMeasurem
         pairs = zip(r.earlier_by_chainage, r.later_by_chainage)
         own = [normal_change_mm(arc, q) - normal_change_mm(arc, p) for p, q in pairs]
         measured[role] = np.array(own) if own else normal_change_mm(arc, r.later)[None, :]
-    deepest = max(float(np.nanmax(np.nanmean(m, axis=0))) for m in measured.values())
+    deepest = max(float(np.nanmax(nan_mean(m, axis=0))) for m in measured.values())
     if not deepest > 0.0:
         raise AdviceInputError(f"section {section.section_id!r}: the rails did not wear measurably between "
                                f"{campaign_label(t_a)} and {campaign_label(t_b)}")

@@ -2,7 +2,8 @@
 
 Three curves (R300, R450, R650) with cant, transitions, track type and traffic; the high and low
 rail measured at four chainages of each circular curve in two campaigns 182 days apart (or more,
-``campaigns=3`` …, every 182 days: the hindcast's fit on 1→2 is checked on 2→3); twelve
+``campaigns=3`` …, every ``spacing_days``: the hindcast's fit on 1→2 is checked on 2→3; beyond about
+400 days the R300 curve's parametric side wear, 8 mm and more, folds the rail head); twelve
 wheels (six wheelsets) of the fleet measured at the depot; track irregularities of each section
 in each campaign. Everything is built from the standard profiles with a documented parametric
 wear and seeded measurement noise — no wear model: ``railprof_core.wear`` gives real wear.
@@ -92,12 +93,14 @@ def _measured(p: Profile, rng: np.random.Generator, side: Side, source: str) -> 
     return q.replace(z_mm=z, side=side, source=source)
 
 
-def sample_campaign(seed: int = 7, campaigns: int = 2) -> Campaign:
-    """The sample campaign; the same ``seed`` (and number of ``campaigns``, at least 1) always gives
-    the same campaign. The bundled bag is ``sample_campaign(7)``."""
+def sample_campaign(seed: int = 7, campaigns: int = 2, spacing_days: float = CAMPAIGN_SPACING_DAYS) -> Campaign:
+    """The sample campaign; the same ``seed`` (``campaigns``, at least 1, ``spacing_days`` apart)
+    always gives the same campaign. The bundled bag is ``sample_campaign(7)``."""
     if int(campaigns) != campaigns or campaigns < 1:
         raise ParameterError(f"campaigns must be a positive integer, got {campaigns!r}")
-    days_of = CAMPAIGN_SPACING_DAYS * np.arange(campaigns)
+    if not spacing_days > 0.0:
+        raise ParameterError(f"campaigns must be a positive number of days apart, got {spacing_days!r}")
+    days_of = float(spacing_days) * np.arange(campaigns)
     rng = np.random.default_rng(seed)
     sections = sample_sections()
     rails, irregularities = [], []

@@ -82,6 +82,15 @@ def state_at(passes: np.ndarray, states: np.ndarray, at_passes: float) -> np.nda
     return states[i] + t * (states[i + 1] - states[i])
 
 
+def nan_mean(a: np.ndarray, axis: int = 0) -> np.ndarray:
+    """Mean over ``axis`` of the finite values; NaN where there are none (no warning)."""
+    a = np.asarray(a, dtype=float)
+    ok = np.isfinite(a)
+    n = ok.sum(axis=axis)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(n > 0, np.where(ok, a, 0.0).sum(axis=axis) / n, np.nan)
+
+
 def smooth_change(change: np.ndarray, step_mm: float, sigma_mm: float = CHANGE_SMOOTHING_MM) -> np.ndarray:
     """``change`` (…, nodes) smoothed along the arc by a Gaussian of ``sigma_mm``; NaN (not covered)
     nodes stay NaN and do not enter their neighbours."""
@@ -166,7 +175,7 @@ def fit_wear_scale(start: ArcProfile, passes: np.ndarray, predicted: np.ndarray,
     if measured.shape[1] != predicted.shape[1] or measured.shape[1] != start.s_mm.size:
         raise ParameterError("predicted and measured changes must be taken on the nodes of the start profile")
     raw, measured = measured, smooth_change(measured, start.step_mm, smoothing_mm)
-    mean = np.nanmean(measured, axis=0)
+    mean = nan_mean(measured, axis=0)
     covered = np.all(np.isfinite(predicted), axis=0) & np.isfinite(mean)
     band = worn_band(np.where(covered, mean, 0.0), np.where(covered, predicted[-1], 0.0)) & covered
     if band.sum() < 5:
@@ -199,4 +208,4 @@ def fit_wear_scale(start: ArcProfile, passes: np.ndarray, predicted: np.ndarray,
 
 
 __all__ = ["BAND_FRACTION", "BAND_QUANTILES", "CHANGE_SMOOTHING_MM", "Calibration", "MIN_BAND_DEPTH_MM", "fit_wear_scale",
-           "normal_change_mm", "smooth_change", "state_at", "worn_band"]
+           "nan_mean", "normal_change_mm", "smooth_change", "state_at", "worn_band"]

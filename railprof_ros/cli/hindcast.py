@@ -43,7 +43,8 @@ def cmd_hindcast(args) -> int:
     for sid in tqdm(ids, desc="hindcast", unit="section", file=sys.stderr, disable=args.no_progress or args.json):
         section = campaign.section(sid)
         try:
-            pairs = hindcast_section(campaign, sid, vehicle=vehicle_for(section, AdviceParameters()).name)
+            pairs = hindcast_section(campaign, sid, vehicle=vehicle_for(section, AdviceParameters()).name,
+                                     depth_cap_mm=args.depth_cap_mm or AdviceParameters.interval_depth_cap_mm)
         except RailprofError as exc:
             errors.append({"section_id": sid, "error": str(exc)})
             continue
@@ -74,5 +75,7 @@ def add_parsers(sub) -> None:
     hc.add_argument("--sections", help="comma-separated section ids (default: all)")
     hc.add_argument("--json", action="store_true", help="print the JSON document")
     hc.add_argument("--out", help="folder for hindcast.json and one figure per section and pair of campaigns")
+    hc.add_argument("--depth-cap-mm", type=float, default=None,
+                    help="largest deepest wear per step (mm; default the advisor's 0.05): larger is faster, coarser")
     hc.add_argument("--no-progress", action="store_true", help="no progress bar")
     hc.set_defaults(func=cmd_hindcast, outputs={"out": DIR})
