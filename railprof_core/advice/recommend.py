@@ -19,7 +19,7 @@ from ..dynamics.integrate import Settings, simulate
 from ..dynamics.model import vehicle_model
 from ..dynamics.track import curve_route
 from ..dynamics.vehicle import VEHICLE_PRESETS, Vehicle, vehicle_preset
-from ..errors import RailprofError
+from ..errors import BudgetError, RailprofError
 from ..frames import Side
 from ..optimise.mars import MarsOptions
 from ..optimise.objective import rrd_misfit
@@ -119,8 +119,8 @@ class AdviceParameters:
         steps to the limit."""
         return cls(mars_evaluations=250, max_curve_m=40.0, tangent_m=15.0, dt_s=2e-4,
                    diagnosis_dy_mm=0.2, verify_candidates=1, verify_crown=False, crown_candidates=1, wear_steps=2,
-                   quick_mode=True, hindcast=False, interval_first_depth_mm=0.05, interval_depth_cap_mm=0.5,
-                   interval_max_steps=40)
+                   quick_mode=True, hindcast=False, interval_first_depth_mm=0.1, interval_depth_cap_mm=1.0,
+                   interval_max_steps=15)
 
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
@@ -647,6 +647,9 @@ def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Prof
                                 settings=settings, quick=True, reference=(nominal, nominal),
                                 placed_as=(diag.rails["high"].design_base, diag.rails["low"].design_base),
                                 extra_limits=extra, max_steps=params.interval_max_steps)
+    except BudgetError:
+        return None, (f"no limit reached within the {params.interval_max_steps} steps of this mode"
+                      + (" (quick mode: run without --quick for the interval)" if params.quick_mode else ""))
     except RailprofError as exc:
         return None, f"wear prediction to the limit failed: {exc}"
     band: tuple[float | None, float | None] = (None, None)
