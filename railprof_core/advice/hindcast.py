@@ -46,6 +46,9 @@ OVERSHOOT = 1.6
 """The run goes on until the engine has worn this multiple of the measured worn-area growth on both rails."""
 MAX_STEPS = 120
 """Largest number of steps a hindcast runs before it reports the fit as not bracketed."""
+MAX_OVERSHOOT = 4.0
+"""…nor does it go on past this multiple of the measured worn area: a fit still at the end of the run
+then is a lower bound (the engine wears a shape the measurement does not have), and says so."""
 NOISE_FLOOR_MM = 0.002
 """Smallest noise assumed for a measurement (mm), where the estimate from the profile is smaller."""
 
@@ -296,7 +299,7 @@ def hindcast_pair(campaign: Campaign, section: Section, older: list[RailMeasurem
             fits = {role: fit_wear_scale(start_arcs[role], run_passes, predicted[role], measured[role], passes,
                                          noise_mm=rails[role].noise_mm, n_bootstrap=n_bootstrap, seed=seed)
                     for role in rails}
-            if all(f.bracketed for f in fits.values()) or len(pred.steps) >= MAX_STEPS:
+            if all(f.bracketed for f in fits.values()) or len(pred.steps) >= MAX_STEPS or overshoot > MAX_OVERSHOOT:
                 break
             overshoot *= 1.5
     out = {}
@@ -320,8 +323,8 @@ def hindcast_pair(campaign: Campaign, section: Section, older: list[RailMeasurem
                                  _profile_from_change(start_arcs[role], change, f"{section.section_id} {role} rail "
                                                       f"predicted ×{fit.factor:.3g}"), check)
         if not fit.bracketed:
-            notes.append(f"{role} rail: the change measured was not reached within {MAX_STEPS} steps; the factor "
-                         f"{fit.factor:.3g} is a lower bound")
+            notes.append(f"{role} rail: the best fit lies at the end of the run ({len(pred.steps)} steps, "
+                         f"{run_passes[-1]:.0f} passes); the factor {fit.factor:.3g} is a lower bound")
     return Hindcast(section.section_id, campaign_label(min(m.time_s for m in older)),
                     campaign_label(min(m.time_s for m in newer)), float(days), float(passes),
                     float(days * section.mgt_per_day()), out, len(pred.steps), float(run_passes[-1]),
