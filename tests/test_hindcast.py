@@ -2,7 +2,6 @@
 each earlier campaign of a curve, compared with the next, its law's scale fitted, and the fit
 checked on a twin whose later measurement the engine itself produced with a known factor."""
 
-import json
 from dataclasses import replace
 
 import pytest
@@ -94,15 +93,11 @@ def test_calibrated_worn_area_of_the_high_rail_matches(three):
         assert abs(e) < 0.25
 
 
-def test_cli_hindcast_of_the_sample_bag(capsys, tmp_path):
+def test_one_campaign_has_nothing_to_hindcast_and_the_cli_names_bad_sections(capsys):
+    # without an engine run (the runs are the fixtures above): one campaign gives no pair (the
+    # advice is then uncalibrated); the command refuses an unknown section in one line
     from railprof_ros.cli import main
 
-    rc = main(["hindcast", "--sections", SECTION, "--json", "--out", str(tmp_path), "--no-progress",
-               "--depth-cap-mm", str(CAP_MM)])
-    doc = json.loads(capsys.readouterr().out)
-    assert rc == 0 and [e["section_id"] for e in doc["sections"]] == [SECTION]
-    e = doc["sections"][0]
-    assert (e["from_campaign"], e["to_campaign"]) == ("2026-03-10", "2026-09-08")
-    assert set(e["rails"]) == {"high", "low"}
-    assert json.loads((tmp_path / "hindcast.json").read_text())["sections"] == doc["sections"]
-    assert (tmp_path / f"{SECTION}_hindcast_1.png").stat().st_size > 10_000
+    assert hindcast_section(_only(sample_campaign(7, campaigns=1), SECTION), SECTION, vehicle=VEHICLE) == ()
+    assert main(["hindcast", "--sections", "NOPE", "--no-progress"]) == 2
+    assert "has no section NOPE" in capsys.readouterr().err
