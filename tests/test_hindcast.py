@@ -101,3 +101,5 @@ def test_one_campaign_has_nothing_to_hindcast_and_the_cli_names_bad_sections(cap
     assert hindcast_section(_only(sample_campaign(7, campaigns=1), SECTION), SECTION, vehicle=VEHICLE) == ()
     assert main(["hindcast", "--sections", "NOPE", "--no-progress"]) == 2
     assert "has no section NOPE" in capsys.readouterr().err
+    assert main(["hindcast", "--depth-cap-mm", "-1"]) == 2
+    assert "--depth-cap-mm -1: the largest wear per step must be in [0.0125, 1] mm" in capsys.readouterr().err

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..campaign.model import Campaign, RailMeasurement, Section
 from ..frames import Side
-from ..profiles import Profile, ProfileKind, align_to_nominal, clean_profile, wear_measures
+from ..profiles import Profile, ProfileKind, align_to_nominal, clean_profile, resample_profile, standard_profile, wear_measures
 from ..wear import WearSettings, predict_rail_wear
 from ..wear.calibration import Calibration, fit_wear_scale, nan_mean, normal_change_mm, state_at
 from ..wear.update import arc_resample, inward_normals
@@ -171,7 +171,7 @@ class _RailPair:
 def _pair_rails(section: Section, side: Side, role: str, older: list[RailMeasurement],
                 newer: list[RailMeasurement], nominal: Profile) -> _RailPair:
     """The earlier and later campaign's aligned profiles of one rail, the mean of each and the
-    chainages measured in both (nearest within :data:`CAMPAIGN_GAP_DAYS`' spatial tolerance of 5 m)."""
+    chainages measured in both (the nearest later chainage within 5 m of an earlier one)."""
     a = sorted((m for m in older if m.side is side), key=lambda m: m.chainage_m)
     b = sorted((m for m in newer if m.side is side), key=lambda m: m.chainage_m)
     if not a or not b:
@@ -249,8 +249,6 @@ def hindcast_pair(campaign: Campaign, section: Section, older: list[RailMeasurem
     ``previous``: the hindcast of the pair before, whose factors are checked on this one;
     ``depth_cap_mm``: the largest step (:data:`DEPTH_CAP_MM`)."""
     t0 = time.perf_counter()
-    from ..profiles import standard_profile
-
     nominal = standard_profile(section.rail_profile)
     hi_side = high_side_of(section)
     lo_side = Side.RIGHT if hi_side is Side.LEFT else Side.LEFT
@@ -342,8 +340,6 @@ def twin_campaign(campaign: Campaign, section_id: str, factor: float | tuple[flo
     campaign's profile of the nearest chainage worn by the predicted change, resampled every 0.2 mm
     along the profile with Gaussian noise of ``noise_mm`` (MiniProf-class). The hindcast of
     the twin must recover ``factor`` (tests/test_hindcast.py)."""
-    from ..profiles import resample_profile, standard_profile
-
     section = campaign.section(section_id)
     groups = campaign_groups(campaign.rails_of(section_id))[::-1]
     if len(groups) < 2:

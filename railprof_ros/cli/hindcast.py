@@ -33,6 +33,13 @@ def cmd_hindcast(args) -> int:
     from railprof_core.advice.report import figure_stem, plot_hindcast, write_json
     from railprof_core.errors import RailprofError
 
+    from railprof_core.advice.hindcast import FIRST_DEPTH_MM
+    from railprof_core.errors import ParameterError
+
+    cap = args.depth_cap_mm if args.depth_cap_mm is not None else AdviceParameters.interval_depth_cap_mm
+    if not FIRST_DEPTH_MM <= cap <= 1.0:
+        raise ParameterError(f"--depth-cap-mm {cap:g}: the largest wear per step must be in [{FIRST_DEPTH_MM:g}, 1] mm "
+                             "(the first step's depth up to 1 mm; default 0.05)")
     source = Path(args.input) if args.input else SAMPLE_BAG
     campaign, problems = _load_advice_input(source)
     ids = section_ids(campaign, source, args.sections)
@@ -44,7 +51,7 @@ def cmd_hindcast(args) -> int:
         section = campaign.section(sid)
         try:
             pairs = hindcast_section(campaign, sid, vehicle=vehicle_for(section, AdviceParameters()).name,
-                                     depth_cap_mm=args.depth_cap_mm or AdviceParameters.interval_depth_cap_mm)
+                                     depth_cap_mm=cap)
         except RailprofError as exc:
             errors.append({"section_id": sid, "error": str(exc)})
             continue
