@@ -59,3 +59,13 @@ def test_resume_refuses_another_runs_state(tmp_path):
     with pytest.raises(ParameterError, match="other inputs"):
         predict_rail_wear(SEC, standard_profile("S1002"), chn, chn, steps=1, quick=True, settings=SETTINGS,
                           checkpoint_dir=tmp_path, resume=True)
+
+
+def test_a_run_continued_in_memory_equals_the_straight_run():
+    """``resume_from`` (the hindcast's extension) continues a prediction as the checkpoint does."""
+    first = _run(2)
+    _same(_run(3), _run(3, resume_from=first))
+    chn = standard_profile("CHN60")
+    with pytest.raises(ParameterError, match="other inputs"):
+        predict_rail_wear(SEC, standard_profile("S1002"), chn, chn, steps=3, quick=True, settings=SETTINGS,
+                          resume_from=first)

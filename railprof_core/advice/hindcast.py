@@ -14,13 +14,12 @@ data it has not seen). Units: mm, mm², MGT, days, vehicle passes.
 The run takes the wear engine's quick settings (a 2 m region 5 m into the circular curve, where the
 measuring chainages of a curve lie in steady curving) and adaptive depth-sized steps
 (:func:`engine_settings`); it goes on until the engine has worn :data:`OVERSHOOT` times the measured
-worn area on both rails, and is extended (resumed from its checkpoint) until the fit lies inside it.
+worn area on both rails, and is extended (continued in memory) until the fit lies inside it.
 """
 
 from __future__ import annotations
 
 import math
-import tempfile
 import time
 from dataclasses import dataclass, replace
 from datetime import datetime, timezone
@@ -280,26 +279,25 @@ def hindcast_pair(campaign: Campaign, section: Section, older: list[RailMeasurem
     settings = engine_settings(vehicle, depth_cap_mm)
     area_growth = {role: float(wear_measures(r.later, nominal).worn_area_mm2 - before[role].worn_area_mm2)
                    for role, r in rails.items()}
-    overshoot = OVERSHOOT
-    with tempfile.TemporaryDirectory(prefix="railprof-hindcast-") as ckpt:
-        while True:
-            def worn_enough(pred, overshoot=overshoot) -> bool:
-                area = pred.worn_area_mm2()[-1]
-                return all(area[i].mean() >= overshoot * area_growth[role]
-                           for role, i in (("high", pred.high), ("low", pred.low)))
+    overshoot, pred = OVERSHOOT, None
+    while True:
+        def worn_enough(pred, overshoot=overshoot) -> bool:
+            area = pred.worn_area_mm2()[-1]
+            return all(area[i].mean() >= overshoot * area_growth[role]
+                       for role, i in (("high", pred.high), ("low", pred.low)))
 
-            pred = predict_rail_wear(sec, fleet.mean, rails["high"].earlier, rails["low"].earlier, steps=MAX_STEPS,
-                                     quick=True, settings=settings, checkpoint_dir=ckpt, resume=True, until=worn_enough)
-            run_passes = pred.cumulative_passes
-            index = {"high": pred.high, "low": pred.low}
-            along = {role: _along_run(pred, index[role], start_arcs[role], nominal) for role in rails}
-            predicted = {role: a[0] for role, a in along.items()}
-            fits = {role: fit_wear_scale(start_arcs[role], run_passes, predicted[role], measured[role], passes,
-                                         noise_mm=rails[role].noise_mm, n_bootstrap=n_bootstrap, seed=seed)
-                    for role in rails}
-            if all(f.bracketed for f in fits.values()) or len(pred.steps) >= MAX_STEPS or overshoot > MAX_OVERSHOOT:
-                break
-            overshoot *= 1.5
+        pred = predict_rail_wear(sec, fleet.mean, rails["high"].earlier, rails["low"].earlier, steps=MAX_STEPS,
+                                 quick=True, settings=settings, until=worn_enough, resume_from=pred)
+        run_passes = pred.cumulative_passes
+        index = {"high": pred.high, "low": pred.low}
+        along = {role: _along_run(pred, index[role], start_arcs[role], nominal) for role in rails}
+        predicted = {role: a[0] for role, a in along.items()}
+        fits = {role: fit_wear_scale(start_arcs[role], run_passes, predicted[role], measured[role], passes,
+                                     noise_mm=rails[role].noise_mm, n_bootstrap=n_bootstrap, seed=seed)
+                for role in rails}
+        if all(f.bracketed for f in fits.values()) or len(pred.steps) >= MAX_STEPS or overshoot > MAX_OVERSHOOT:
+            break
+        overshoot *= 1.5
     out = {}
     for role, r in rails.items():
         fit = fits[role]

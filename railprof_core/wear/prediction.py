@@ -302,6 +302,7 @@ class WearPrediction:
     wall_s: float
     input_hash: str
     wheel_arcs: tuple = ()
+    static_wheel_load_n: float = math.nan
 
     @property
     def low(self) -> int:
@@ -611,6 +612,7 @@ def predict_rail_wear(
     progress: Callable[[int, float], None] | None = None,
     placed_as: tuple[Profile, Profile] | None = None,
     until: Callable[[WearPrediction], bool] | None = None,
+    resume_from: WearPrediction | None = None,
 ) -> WearPrediction:
     """Predict the wear of the section's high and low rails over ``steps`` update steps.
 
@@ -624,6 +626,8 @@ def predict_rail_wear(
     rails for ground ones, so the grinding's lowering and gauge widening count. ``until``: a stop
     predicate called with the prediction so far after every step (and on a resumed run's last
     state); the run ends when it returns True, ``steps`` is then the most steps taken.
+    ``resume_from``: a prediction of this run (same inputs) to continue in memory, as ``resume``
+    continues one from its checkpoint.
     """
     if int(steps) != steps or steps < 1:
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")
@@ -663,6 +667,13 @@ def predict_rail_wear(
     if checkpoint_dir is not None and resume:
         checkpoint.restore(checkpoint_dir, digest, run)
         run.arcs, run.applied = [_frozen(a) for a in run.arcs], [_frozen(a) for a in run.applied]
+    if resume_from is not None:
+        if resume_from.input_hash != digest:
+            raise ParameterError(f"resume_from is a run with other inputs (hash {resume_from.input_hash}, this run "
+                                 f"{digest})")
+        run.arcs, run.applied, run.steps = list(resume_from.arcs), list(resume_from.applied_depth_mm), list(resume_from.steps)
+        run.contact, run.wheel_arcs = list(resume_from.contact), list(resume_from.wheel_arcs) or run.wheel_arcs
+        run.static_wheel_load_n = resume_from.static_wheel_load_n
     wall0 = time.perf_counter()
     table = _table(run, run.arcs[-1])
     run.contact = run.contact[: len(run.arcs) - 1] + [_contact_state(table)]
@@ -696,6 +707,6 @@ def _prediction(run: _Run, digest: str, wall0: float) -> WearPrediction:
         nominal=run.nominal, wheel=run.wheel, high=high_side(run.section), arcs=tuple(run.arcs),
         applied_depth_mm=tuple(run.applied), steps=tuple(run.steps), contact=tuple(run.contact),
         mgt_per_pass=mgt_per_pass, wheel_arcs=tuple(run.wheel_arcs), passes_per_day=run.section.passes_per_day(),
-        wall_s=time.perf_counter() - wall0, input_hash=digest,
+        wall_s=time.perf_counter() - wall0, input_hash=digest, static_wheel_load_n=run.static_wheel_load_n,
     )
 
