@@ -35,3 +35,7 @@ class DynamicsError(RailprofError):
 
 class BudgetError(ParameterError):
     """A job asks for more work or memory than its cap (:mod:`railprof_core.budget`) allows."""
+
+
+class ExecutionError(RailprofError):
+    """The execution engine (a Dask cluster) cannot be reached or lost a task."""
