@@ -29,8 +29,10 @@ from ..optimise.schemes import (JUMP_RESOLUTION_MM, WEAR_RESOLUTION, ControlPoin
 from ..optimise.targets import TargetRRD, seed000_targets
 from ..profiles import Profile
 from ..wear import MaintenanceInterval, MaintenanceLimits, WearSettings, maintenance_interval, predict_rail_wear, wear_map
+from ..parallel import parallel_map
 from ..wear.interval import ExtraLimit, LimitCrossing, default_horizon_passes, first_crossing, run_to_limit
 from .diagnose import ENVELOPE_STEP_MM, PairContact, SectionDiagnosis, pair_contact, smoothed, tread_jumps
+from .ensemble import Comparison, Member, MemberWear, Spread, compare, ensemble_members, interval_band
 
 CONICITY_LIMITS = ((60.0, None), (120.0, 0.40), (160.0, 0.35), (230.0, 0.30), (math.inf, 0.25))
 """Largest mean equivalent conicity of the track by line speed (km/h upper bound, tan γe; None: no
@@ -79,6 +81,11 @@ class AdviceParameters:
     ``interval_first_depth_mm`` up to ``interval_depth_cap_mm``, at most ``interval_max_steps``: the
     defaults are the depths at which halving the steps moved a quick S1-R300 interval by 4.7 %, where
     0.05/0.2 mm moved it by 22 %, benchmarks/wear_to_limit.py; quick mode takes 0.05/0.5 mm).
+    Ensemble (:mod:`.ensemble`): every comparison also runs ``ensemble_members`` members (the
+    fleet's measured wheelsets, realisations of the ``ensemble_irregularity`` spectrum — FRA class 6:
+    its 3.5 mm RMS alignment over 300 m is the bundled sections' measured 1.6–3.6 mm — and the
+    calibration band), which give the P10–P90 bands and decide whether a design wears significantly
+    less; 0 switches it off.
     """
 
     max_removal_mm: float = 2.5
@@ -111,6 +118,8 @@ class AdviceParameters:
     interval_first_depth_mm: float = 0.0125
     interval_depth_cap_mm: float = 0.05
     interval_max_steps: int = 300
+    ensemble_members: int = 6
+    ensemble_irregularity: str = "class6"
 
     @classmethod
     def quick(cls) -> "AdviceParameters":
@@ -120,7 +129,7 @@ class AdviceParameters:
         return cls(mars_evaluations=250, max_curve_m=40.0, tangent_m=15.0, dt_s=2e-4,
                    diagnosis_dy_mm=0.2, verify_candidates=1, verify_crown=False, crown_candidates=1, wear_steps=2,
                    quick_mode=True, hindcast=False, interval_first_depth_mm=0.05, interval_depth_cap_mm=0.5,
-                   interval_max_steps=40)
+                   interval_max_steps=40, ensemble_members=5)
 
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
@@ -441,9 +450,10 @@ class WearCheck:
     ``passes`` vehicle passes, worn area per rail (mm², mean over the wear sections), the interval,
     the per-step rows of the prediction (``rows``: the `railprof wear` JSON) and the wear rate per
     MGT (:class:`~railprof_core.optimise.schemes.WearRate`, comparable between checks over the same
-    steps: :func:`check_wear`). An interval run to the limit (:func:`interval_to_limit`) also has
-    ``band_passes`` (P10, P90: the interval under the calibration band's high and low factor; None
-    beyond the horizon), ``horizon_passes`` and whether the law was ``calibrated``."""
+    steps: :func:`check_wear`) and its ensemble members' wear (``members``, :mod:`.ensemble`). An
+    interval run to the limit (:func:`interval_to_limit`) also has ``band_passes`` (P10, P90 over
+    the ensemble, or under the calibration band's factors without one; None beyond the horizon),
+    ``horizon_passes`` and whether the law was ``calibrated``."""
 
     passes: float
     max_depth_mm: dict
@@ -455,6 +465,7 @@ class WearCheck:
     band_passes: tuple[float | None, float | None] = (None, None)
     horizon_passes: float | None = None
     calibrated: bool = False
+    members: tuple[MemberWear, ...] = ()
 
     def side_wear_rate_mm_per_mgt(self) -> float | None:
         """Predicted side-wear growth of the high rail per MGT over the simulated steps."""
@@ -540,34 +551,70 @@ def check_wear(diag: SectionDiagnosis, rail_high: Profile, rail_low: Profile, li
                like: WearCheck | None = None) -> tuple[WearCheck | None, str]:
     """The wear of a rail pair for the comparison of candidates: ``params.wear_steps`` steps of the
     wear engine's quick settings under the section's traffic with the fleet's mean wheel and the
-    calibrated law (``diag.law``), wear counted from the nominal rail. The rails sit where the
-    measured ones do (a ground rail lower by its removal, wider at a ground gauge face;
-    ``Track.placed_as``), as in the design's contact tables. Steps by the deepest wear
+    calibrated law (``diag.law``), wear counted from the nominal rail, and the same for each
+    ensemble member (:func:`~.ensemble.ensemble_members`; run as parallel tasks on a cluster). The
+    rails sit where the measured ones do (a ground rail lower by its removal, wider at a ground
+    gauge face; ``Track.placed_as``), as in the design's contact tables. Steps by the deepest wear
     (:data:`COMPARE_DEPTH_PER_STEP_MM`), or with the passes of the steps of ``like`` (the current
-    rails' check), so that candidates are compared with them after the same traffic: a freshly
-    ground rail wears differently while its shape settles under the fleet's wheels, and depths after
-    different traffic would compare that with steady wear. Returns the check, or None and why the
-    wear engine could not predict it."""
+    rails' check; each member with its own member's), so that candidates are compared with them
+    after the same traffic: a freshly ground rail wears differently while its shape settles under
+    the fleet's wheels, and depths after different traffic would compare that with steady wear.
+    Returns the check, or None and why the wear engine could not predict it (a member that cannot
+    be predicted is left out of the ensemble)."""
     veh = vehicle_for(diag.section, params)
     nominal = diag.rails["high"].nominal
+    members = ensemble_members(diag, params.ensemble_members, params.ensemble_irregularity)
+    base = WearSettings(vehicle=veh.name, wear_scale=diag.law.factors)
     errors = []
     strategies = ([dict(passes_per_step=like.passes / len(like.rows))] if like is not None and like.rows else
                   [dict(max_depth_per_step_mm=depth) for depth in COMPARE_DEPTH_PER_STEP_MM])
     for strategy in strategies:
         depth = strategy.get("max_depth_per_step_mm", math.nan)
+        like_members = {m.member: m for m in like.members} if like is not None else {}
+        jobs = [(None, diag.fleet.mean, replace(base, **strategy))]
+        for m in members:
+            own = like_members.get(m.index)
+            if like is not None and own is None:
+                continue  # the reference has no such member: nothing to pair it with
+            st = dict(passes_per_step=own.passes / params.wear_steps) if own is not None else strategy
+            jobs.append((m, m.wheel, replace(base, irregularity=m.irregularity, seed=m.seed, wear_scale=m.wear_scale,
+                                             **st)))
+        args = (_wear_section(diag), rail_high, rail_low, params.wear_steps,
+                (diag.rails["high"].design_base, diag.rails["low"].design_base))
+        runs = parallel_map(lambda job: _member_prediction(job, *args), jobs)
+        pred = runs[0]
+        if isinstance(pred, str):
+            errors.append(f"{depth:g} mm per step: {pred}" if math.isfinite(depth) else pred)
+            continue
         try:
-            pred = predict_rail_wear(_wear_section(diag), diag.fleet.mean, rail_high, rail_low, steps=params.wear_steps,
-                                     placed_as=(diag.rails["high"].design_base, diag.rails["low"].design_base),
-                                     quick=True, settings=WearSettings(vehicle=veh.name, wear_scale=diag.law.factors,
-                                                                       **strategy))
             iv = maintenance_interval(pred, limits, reference=(nominal, nominal))
             if math.isfinite(jump_limit_mm):
                 iv = with_tread_jump_limit(iv, pred, diag, jump_limit_mm, params)
         except RailprofError as exc:
             errors.append(f"{depth:g} mm per step: {exc}" if math.isfinite(depth) else str(exc))
             continue
-        return _wear_check(pred, iv), ""
+        wear = tuple(_member_wear(job[0], run) for job, run in zip(jobs[1:], runs[1:]) if not isinstance(run, str))
+        return _wear_check(pred, iv, members=wear), ""
     return None, "wear prediction failed (" + "; ".join(errors) + ")"
+
+
+def _member_prediction(job: tuple, section: Section, rail_high: Profile, rail_low: Profile, steps: int,
+                       placed_as: tuple[Profile, Profile]):
+    """One run of :func:`check_wear` (the nominal one or a member's): the prediction, or the
+    engine's message why there is none."""
+    _, wheel, settings = job
+    try:
+        return predict_rail_wear(section, wheel, rail_high, rail_low, steps=steps, placed_as=placed_as, quick=True,
+                                 settings=settings)
+    except RailprofError as exc:
+        return str(exc)
+
+
+def _member_wear(member: Member, pred) -> MemberWear:
+    wm = wear_map(pred)
+    roles = {"high": pred.high, "low": pred.low}
+    return MemberWear(member.index, prediction_wear_rate(pred),
+                      {k: float(wm.depth_mm[-1, i].max()) for k, i in roles.items()}, float(pred.cumulative_passes[-1]))
 
 
 STANDARD_BAND_SLOPE = 1.0
@@ -606,7 +653,8 @@ def _governing_role(pred, iv: MaintenanceInterval) -> str:
 
 
 def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Profile, limits: MaintenanceLimits,
-                      params: AdviceParameters, jump_limit_mm: float = math.inf) -> tuple[WearCheck | None, str]:
+                      params: AdviceParameters, jump_limit_mm: float = math.inf,
+                      ensemble: WearCheck | None = None) -> tuple[WearCheck | None, str]:
     """The maintenance interval of a rail pair: the calibrated wear loop (``diag.law``) run until
     the first limit is crossed or the horizon (``params.horizon_years`` of the section's traffic) is
     reached (:func:`railprof_core.wear.interval.run_to_limit`, quick settings, adaptive steps from
@@ -614,7 +662,9 @@ def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Prof
     limit of :func:`assess` evaluated on every state (crossed when two consecutive states exceed it). The band: by the identity of a scaled law (the
     profiles of scale k are those of scale k' after k'/k of the passes), the interval under the
     calibration band's factors of the governing rail is the interval × k / k_high (P10) and
-    × k / k_low (P90); the run goes to the horizon × k_high / k so that P10 is found within it."""
+    × k / k_low (P90); the run goes to the horizon × k_high / k so that P10 is found within it.
+    With ``ensemble`` (the pair's :func:`check_wear`, with members) the band is the ensemble's
+    instead (:func:`~.ensemble.interval_band`: wheelsets, irregularities and the calibration band)."""
     veh = vehicle_for(diag.section, params)
     nominal = diag.rails["high"].nominal
     law = diag.law
@@ -657,6 +707,9 @@ def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Prof
         role = _governing_role(pred, iv)
         k, (k_lo, k_hi) = (law.high, law.band_high) if role == "high" else (law.low, law.band_low)
         p10, p90 = iv.passes * k / k_hi, iv.passes * k / k_lo
+        if ensemble is not None and ensemble.passes > 0.0 and ensemble.max_depth_mm[role] > 0.0:
+            p10, p90 = interval_band(iv.passes, role, ensemble.max_depth_mm[role] / ensemble.passes,
+                                     ensemble.members) or (p10, p90)
         band = (p10 if p10 <= horizon else None, p90 if p90 <= horizon else None)
         if iv.passes > horizon:  # found only in the extended run: beyond the horizon at P50
             iv = replace(iv, passes=None, mgt=None, days=None, limit=None, beyond_horizon_passes=horizon)
@@ -686,8 +739,8 @@ class Recommendation:
     """The chosen design (``chosen`` None when none is recommended) with its verification, the wear
     to the limit of the current rails, of the recommendation and of the rails ground to the
     standard template (:func:`interval_to_limit`, :func:`standard_rails`), the reasons, and the
-    current rails' wear as the candidates' (``candidates[i].wear``) were compared with it
-    (:func:`check_wear`)."""
+    current rails' wear as the candidates' (``candidates[i].wear``) and the standard template's
+    were compared with it (:func:`check_wear`)."""
 
     assessment: Assessment
     selection: SchemeSelection | None
@@ -703,6 +756,7 @@ class Recommendation:
     wear_errors: tuple[str, ...] = ()
     wear_compared: WearCheck | None = None
     wear_standard: WearCheck | None = None
+    wear_compared_standard: WearCheck | None = None
 
     def wear_change(self) -> float | None:
         """Relative change of the deepest-wear rate, recommended against current, as compared
@@ -711,6 +765,31 @@ class Recommendation:
         if new is None or self.wear_compared is None or not 0.0 < self.wear_compared.rate.depth_mm_per_mgt < math.inf:
             return None
         return new.rate.change_from(self.wear_compared.rate)
+
+    def wear_significance(self) -> Comparison | None:
+        """The ensemble's change of the deepest-wear rate, recommended against current, member by
+        member (:func:`~.ensemble.compare`); None without both ensembles."""
+        new = self.candidates[self.chosen].wear if self.chosen is not None else None
+        if new is None or self.wear_compared is None:
+            return None
+        return compare(new.members, self.wear_compared.members)
+
+
+def least_wearing(checks: list[WearCheck | None]) -> list[int]:
+    """Indices of the checks that wear least: the one with the least P50 deepest-wear rate over its
+    ensemble, and every other whose change from it is not significant (:func:`~.ensemble.compare`:
+    no larger than the ensemble spread), so that contact quality decides between them; without
+    ensembles the least deepest-wear rate to :data:`WEAR_RESOLUTION` (:func:`least_wear`)."""
+    p50 = {i: Spread.of([m.rate.depth_mm_per_mgt for m in c.members]) for i, c in enumerate(checks) if c is not None}
+    if not p50 or any(v is None for v in p50.values()):
+        return least_wear([c.rate if c is not None else None for c in checks])
+    best = min(p50, key=lambda i: p50[i].p50)
+    out = []
+    for i in p50:
+        diff = compare(checks[i].members, checks[best].members) if i != best else None
+        if i == best or diff is None or not diff.significant:
+            out.append(i)
+    return out
 
 
 def _schemes(diag: SectionDiagnosis, a: Assessment, sets: list[ControlPointSet], params: AdviceParameters,
@@ -757,27 +836,32 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
     wheelset = diag.fleet.wheelset()
     limits = maintenance_limits()
     rails_now = (diag.rails["high"].design_base, diag.rails["low"].design_base)
-    note("wear to the limit, current rails")
-    wear_current, err = interval_to_limit(diag, *rails_now, limits, params, a.jump_limit_mm)
-    wear_errors = [f"current rails: {err}"] if err else []
-    note("wear to the limit, standard template")
-    standard = standard_rails(diag, params)
-    wear_standard, err = interval_to_limit(diag, standard["high"], standard["low"], limits, params, a.jump_limit_mm)
-    if err:
-        wear_errors.append(f"standard template: {err}")
-    if not a.grinding_needed:
-        return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None,
-                              ("no grinding needed: the rails are within limits and match the fleet's wheels",),
-                              tuple(wear_errors), wear_standard=wear_standard)
-    if diag.section.radius_m == 0.0:
-        return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None, (
-            "tangent section out of limits, but the design procedure (seed 000) shapes the high and low rails of "
-            "curves; no grinding target is computed for tangents — re-profile to the nominal rail or the wheels",),
-            tuple(wear_errors), wear_standard=wear_standard)
+    wear_errors = []
     note("wear comparison, current rails")
     compared, err = check_wear(diag, *rails_now, limits, params, a.jump_limit_mm)
     if err:
         wear_errors.append(f"current rails (comparison): {err}")
+    standard = standard_rails(diag, params)
+    note("wear comparison, standard template")
+    compared_standard, err = check_wear(diag, standard["high"], standard["low"], limits, params, a.jump_limit_mm,
+                                        like=compared)
+    if err:
+        wear_errors.append(f"standard template (comparison): {err}")
+    note("wear to the limit, current rails and standard template")
+    (wear_current, err), (wear_standard, err_std) = parallel_map(
+        lambda job: interval_to_limit(diag, *job[0], limits, params, a.jump_limit_mm, ensemble=job[1]),
+        [(rails_now, compared), ((standard["high"], standard["low"]), compared_standard)])
+    wear_errors += [f"current rails: {err}"] if err else []
+    wear_errors += [f"standard template: {err_std}"] if err_std else []
+    if not a.grinding_needed:
+        return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None,
+                              ("no grinding needed: the rails are within limits and match the fleet's wheels",),
+                              tuple(wear_errors), compared, wear_standard, compared_standard)
+    if diag.section.radius_m == 0.0:
+        return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None, (
+            "tangent section out of limits, but the design procedure (seed 000) shapes the high and low rails of "
+            "curves; no grinding target is computed for tangents — re-profile to the nominal rail or the wheels",),
+            tuple(wear_errors), compared, wear_standard, compared_standard)
     sets = control_sets(diag, params)
     crowns, crown_reasons, crown_wear = [], [], None
     for role in ("high", "low"):
@@ -803,7 +887,7 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
     if sel is None:
         return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None, (
             "no design could be computed: every design scheme failed", *failed), tuple(wear_errors),
-            wear_standard=wear_standard)
+            compared, wear_standard, compared_standard)
     order = sorted(range(len(sel.candidates)), key=lambda i: rank_key(sel.candidates[i]))
     note("dynamics current")
     dyn_current = check_dynamics(diag.section, wheelset, diag.track, params)
@@ -858,14 +942,14 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
             f"grinding cannot fix it within {params.max_removal_mm:g} mm of removal: no candidate meets the "
             f"design contact-jump limit of {a.design_jump_limit_mm:.1f} mm with acceptable dynamics; consider re-profiling the "
             "wheels or renewing the rails",
-            *reasons), tuple(wear_errors), compared, wear_standard)
+            *reasons), tuple(wear_errors), compared, wear_standard, compared_standard)
     check = checks[chosen]
     improves = (check.contact.max_jump_mm < diag.current.max_jump_mm - 0.1 or check.misfit < a.misfit_current - 0.01)
     if not improves or check.max_removal_mm < params.min_useful_removal_mm:
         why = ("the best design does not improve the contact" if not improves else
                f"the best design removes only {check.max_removal_mm:.3f} mm")
         return Recommendation(a, sel, tuple(checks), None, {}, None, dyn_current, None, wear_current, None,
-                              (f"no grinding recommended: {why}", *reasons), tuple(wear_errors), compared, wear_standard)
+                              (f"no grinding recommended: {why}", *reasons), tuple(wear_errors), compared, wear_standard, compared_standard)
     if chosen < len(sel.candidates):
         c = sel.candidates[chosen]
         cps = next(s for s in sets if s.name == c.control_points)
@@ -879,7 +963,7 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
     note(f"wear to the limit, {check.name}")
     ground = {role: smoothed(r.target) for role, r in rails.items()}
     wear_recommended, err = interval_to_limit(diag, ground.get("high", rails_now[0]), ground.get("low", rails_now[1]),
-                                              limits, params, a.jump_limit_mm)
+                                              limits, params, a.jump_limit_mm, ensemble=check.wear)
     if err:
         wear_errors.append(f"{check.name} (interval): {err}")
     reasons[:0] = _choice_reasons(checks, order, chosen, compared, dyn_current)
@@ -888,14 +972,14 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
                        f"{check.dynamics.p99_derailment_coefficient:.2f}, ΔQ/Q "
                        f"{check.dynamics.p99_wheel_load_reduction:.2f}) but less than the current rails")
     return Recommendation(a, sel, tuple(checks), chosen, rails, check.contact, dyn_current, check.dynamics,
-                          wear_current, wear_recommended, tuple(reasons), tuple(wear_errors), compared, wear_standard)
+                          wear_current, wear_recommended, tuple(reasons), tuple(wear_errors), compared, wear_standard, compared_standard)
 
 
 def _least_wearing_crown(diag: SectionDiagnosis, starts: tuple[CrownStart, ...], compared: WearCheck | None,
                          limits: MaintenanceLimits, params: AdviceParameters, jump_limit_mm: float,
                          note) -> tuple[CrownStart, str, WearCheck | None]:
     """Of a rail's :func:`crown_starts` (the other rail as measured), the one with the least wear
-    as compared with the current rails (:func:`~railprof_core.optimise.schemes.least_wear`), why,
+    as compared with the current rails (:func:`least_wearing`), why,
     and its wear check; the first (closest to the target Δr) and no check when there is one start
     only or no comparison."""
     if len(starts) == 1 or compared is None or not 0.0 < compared.rate.depth_mm_per_mgt < math.inf:
@@ -910,11 +994,24 @@ def _least_wearing_crown(diag: SectionDiagnosis, starts: tuple[CrownStart, ...],
             wear[c.label] = w
     if not wear:
         return starts[0], "the one closest to the target Δr (no crown's wear could be predicted)", None
-    best = starts[least_wear([wear[c.label].rate if c.label in wear else None for c in starts])[0]]
-    r0 = compared.rate
-    listed = ", ".join(f"{label} {100.0 * w.rate.change_from(r0):+.0f} %" for label, w in wear.items())
-    return best, (f"the least-wearing (to {100 * WEAR_RESOLUTION:g} %, then Δr) of the {len(starts)} closest to "
+    best = starts[least_wearing([wear.get(c.label) for c in starts])[0]]
+    listed = ", ".join(f"{label} {_change_text(w, compared)}" for label, w in wear.items())
+    return best, (f"the least-wearing ({LEAST_WEAR_RULE}, then Δr) of the {len(starts)} closest to "
                   f"the target Δr (predicted deepest-wear rate against the current rails: {listed})"), wear[best.label]
+
+
+LEAST_WEAR_RULE = "the least P50 over the ensemble, a difference within the ensemble's spread counting as none"
+
+
+def _change_text(w: WearCheck, ref: WearCheck) -> str:
+    """The change of ``w``'s deepest-wear rate from ``ref``'s for people: the ensemble's P50 with its
+    P10–P90 and whether it is significant, else the nominal runs' change."""
+    diff = compare(w.members, ref.members)
+    if diff is None:
+        return f"{100.0 * w.rate.change_from(ref.rate):+.0f} %"
+    c = diff.change
+    return (f"{100.0 * c.p50:+.0f} % (P10–P90 {100.0 * c.p10:+.0f}…{100.0 * c.p90:+.0f} %, "
+            f"{'significant' if diff.significant else 'no significant difference'})")
 
 
 CROWN_CANDIDATE = "Crown"
@@ -927,7 +1024,7 @@ def _choice_reasons(checks: list[CandidateCheck], order: list[int], chosen: int,
     none lowers the current rails' deepest-wear rate, that is said with the numbers."""
     c = checks[chosen]
     worn = [i for i in order if checks[i].wear is not None and _acceptable(checks[i], dyn_current)]
-    ranked_by = (f"least predicted wear (deepest wear per MGT of both rails, to {100 * WEAR_RESOLUTION:g} %, then "
+    ranked_by = (f"least predicted wear (deepest wear per MGT of both rails, {LEAST_WEAR_RULE}, then "
                  f"the smaller contact-point jump to {JUMP_RESOLUTION_MM:g} mm) of {len(worn)} verified candidates"
                  if len(worn) > 1 else "contact quality (design-scheme rank), verified by dynamics and wear")
     out = [f"{c.name} chosen by {ranked_by} among the feasible candidates within the dynamics limits "
@@ -935,14 +1032,17 @@ def _choice_reasons(checks: list[CandidateCheck], order: list[int], chosen: int,
     if compared is None or not 0.0 < compared.rate.depth_mm_per_mgt < math.inf or c.wear is None:
         return out
     r0 = compared.rate
-    changes = ", ".join(f"{checks[i].name} {100.0 * checks[i].wear.rate.change_from(r0):+.0f} %"
+    changes = ", ".join(f"{checks[i].name} {_change_text(checks[i].wear, compared)}"
                         for i in order if checks[i].wear is not None)
     out.append(f"predicted deepest-wear rate against the current rails' {r0.depth_mm_per_mgt:.3g} mm/MGT "
-               f"(both rails, {compared.passes:.0f} passes in {len(compared.rows)} steps, quick settings): {changes}")
-    if c.wear.rate.change_from(r0) > 0.0:
-        out.append(f"no verified design lowers the predicted wear: the chosen one, {c.name}, wears "
-                   f"{100.0 * c.wear.rate.change_from(r0):+.0f} % faster (deepest wear) than the current rails; "
-                   "it is recommended for the contact it restores")
+               f"(both rails, {compared.passes:.0f} passes in {len(compared.rows)} steps, quick settings, "
+               f"{len(compared.members)} ensemble members): {changes}")
+    diff = compare(c.wear.members, compared.members)
+    lower = diff.significant and diff.change.p50 < 0.0 if diff is not None else c.wear.rate.change_from(r0) < 0.0
+    if not lower:
+        out.append(f"no verified design lowers the predicted wear significantly: the chosen one, {c.name}, is "
+                   f"recommended for the contact it restores ({_change_text(c.wear, compared)} deepest wear against "
+                   "the current rails)")
     return out
 
 
@@ -981,7 +1081,7 @@ def _acceptable(c: CandidateCheck, dyn_current: DynamicsCheck) -> bool:
 def _choose(checks: list[CandidateCheck], order: list[int], dyn_current: DynamicsCheck) -> int | None:
     """Seed 000 §4 step 3 and §5.2: among the verified candidates that are acceptable
     (:func:`_acceptable`), of those with the least predicted wear
-    (:func:`~railprof_core.optimise.schemes.least_wear`: the two rails' deepest wear per MGT as
+    (:func:`least_wearing`: the two rails' deepest wear per MGT as
     compared by :func:`check_wear` with ``compare``) the one whose ground profiles jump least (to
     :data:`~railprof_core.optimise.schemes.JUMP_RESOLUTION_MM`), then by the design-scheme rank
     (``order``; the crown last); without wear checks the first by that rank."""
@@ -990,13 +1090,13 @@ def _choose(checks: list[CandidateCheck], order: list[int], dyn_current: Dynamic
         return None
     worn = [i for i in good if checks[i].wear is not None]
     if len(worn) > 1:
-        near = [worn[k] for k in least_wear([checks[i].wear.rate for i in worn])]
+        near = [worn[k] for k in least_wearing([checks[i].wear for i in worn])]
         return min(near, key=lambda i: (round(checks[i].contact.max_jump_mm / JUMP_RESOLUTION_MM), order.index(i)))
     return good[0]
 
 
 __all__ = ["AdviceParameters", "Assessment", "CONICITY_LIMITS", "CROWN_RADII_MM", "CandidateCheck", "CrownStart", "DQ_LIMIT", "DynamicsCheck", "RRD_RANGE_MM",
            "RailDesign", "Recommendation", "SETTLE_M", "WearCheck", "YQ_LIMIT", "assess", "check_dynamics",
-           "COMPARE_DEPTH_PER_STEP_MM", "CROWN_CANDIDATE", "STANDARD_BAND_SLOPE", "check_wear",
+           "COMPARE_DEPTH_PER_STEP_MM", "CROWN_CANDIDATE", "LEAST_WEAR_RULE", "least_wearing", "STANDARD_BAND_SLOPE", "check_wear",
            "interval_to_limit", "standard_rails", "conicity_limit", "design_jumps", "with_tread_jump_limit", "control_sets", "crown_region", "crown_starts", "crown_template", "maintenance_limits", "recommend", "rail_design",
            "section_speed_kmh", "vehicle_for"]

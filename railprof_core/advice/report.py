@@ -293,6 +293,35 @@ def _interval_table(s: dict) -> str:
             "<th>months</th><th>limit</th><th>note</th></tr>" + "".join(rows) + "</table>" + tail)
 
 
+def _wear_rate_table(s: dict) -> str:
+    """Deepest-wear and worn-area rates of the compared rail pairs: the nominal run and the ensemble's
+    P10 / P50 / P90, and whether the recommendation's change is significant."""
+    wc = s.get("wear_comparison") or {}
+    rows = []
+    for name, label in (("current", "current rails"), ("standard", "standard template"), ("recommended", "recommended")):
+        r = wc.get(name)
+        if not r:
+            continue
+        e = r.get("ensemble") or {}
+        d, a = e.get("depth_mm_per_mgt") or {}, e.get("area_mm2_per_mgt") or {}
+        rows.append(f"<tr><td>{label}</td><td>{_f(r['depth_mm_per_mgt'], '{:.3g}')}</td>"
+                    + "".join(f"<td>{_f(d.get(k), '{:.3g}')}</td>" for k in ("p10", "p50", "p90"))
+                    + f"<td>{_f(r['area_mm2_per_mgt'], '{:.3g}')}</td><td>{_f(a.get('p50'), '{:.3g}')}</td></tr>")
+    change = wc.get("change_ensemble")
+    tail = ""
+    if change is not None:
+        verdict = "significant" if wc.get("significant") else "no significant difference (contact quality decides)"
+        tail = (f"<p>Recommended against current, member by member: {100 * change['p50']:+.0f} % deepest wear "
+                f"(P10–P90 {100 * change['p10']:+.0f} … {100 * change['p90']:+.0f} %): {verdict}.</p>")
+    members = (s.get("ensemble") or {}).get("members") or []
+    note = (f"<p class='note'>{len(members)} members: wheelsets "
+            f"{html.escape(', '.join(sorted({m['wheelset'] for m in members})))}, irregularities "
+            f"{html.escape(members[0]['irregularity'])} (seeds {members[0]['seed']}–{members[-1]['seed']}), wear-law "
+            "factors stratified over the calibration band.</p>" if members else "")
+    return ("<table><tr><th>rails</th><th>deepest wear, nominal (mm/MGT)</th><th>P10</th><th>P50</th><th>P90</th>"
+            "<th>worn area, nominal (mm²/MGT)</th><th>P50</th></tr>" + "".join(rows) + "</table>" + tail + note)
+
+
 def _hindcast_table(s: dict) -> str:
     """Per pair of campaigns and rail: measured, predicted and calibrated growth, the factor."""
     if not s.get("hindcast"):
@@ -354,6 +383,7 @@ def write_html(doc: dict, figures: dict[str, dict[str, Path]], path: Path) -> Pa
                          f"{s['fleet']['wheels_left']} + {s['fleet']['wheels_right']} measured wheels.</p>")
             parts.append(_rail_table(s))
             parts.append("<h3>Maintenance interval</h3>" + _interval_table(s))
+            parts.append("<h3>Wear rates over the ensemble</h3>" + _wear_rate_table(s))
             parts.append("<h3>Hindcast: the wear engine against the measured history</h3>" + _hindcast_table(s))
             for name, p in figures.get(sid, {}).items():
                 parts.append(_img(p, f"{sid} {name}"))

@@ -20,7 +20,8 @@ from ..campaign.model import Campaign, Section
 from ..errors import RailprofError
 from .diagnose import LawScale, SectionDiagnosis, diagnose_section
 from .hindcast import hindcast_section
-from .recommend import AdviceParameters, Recommendation, WearCheck, recommend, vehicle_for
+from .ensemble import ensemble_members, rate_spread
+from .recommend import LEAST_WEAR_RULE, AdviceParameters, Recommendation, WearCheck, recommend, vehicle_for
 
 DAYS_PER_MONTH = 365.25 / 12.0
 DAYS_PER_YEAR = 365.25
@@ -85,7 +86,7 @@ def _amount(passes: float | None, mgt_per_pass: float, passes_per_day: float) ->
 
 def interval_dict(w: WearCheck | None, why_missing: str, section: Section | None = None) -> dict:
     """``passes``, ``mgt``, ``days`` (P50; None beyond the horizon), ``limit``, ``band`` (P10, P90:
-    the calibration band of the governing rail), ``beyond_horizon_years`` (None, or the horizon
+    over the ensemble, or the calibration band of the governing rail without one), ``beyond_horizon_years`` (None, or the horizon
     when no limit is reached within it) and how it was found; ``section``'s traffic converts the
     band's passes."""
     passes_per_day = section.passes_per_day() if section is not None else 0.0
@@ -109,7 +110,7 @@ def interval_dict(w: WearCheck | None, why_missing: str, section: Section | None
     elif iv.limit is None:
         out["note"] = f"no limit reached within the simulated {iv.simulated_passes:.0f} passes"
     elif iv.passes == 0.0:
-        out["note"] = f"{iv.limit.replace('_', ' ')} limit already exceeded by the measured rails: due now"
+        out["note"] = f"{iv.limit.replace('_', ' ')} limit already exceeded by the rails at the start: due now"
     else:
         out["note"] = (f"{iv.limit.replace('_', ' ')} limit reached within the simulated "
                        f"{iv.simulated_passes:.0f} passes ({law})")
@@ -218,11 +219,13 @@ def _rail_entry(diag: SectionDiagnosis, rec: Recommendation, role: str) -> dict:
 
 
 def _rate_dict(w: WearCheck | None) -> dict | None:
-    """A check's :class:`~railprof_core.optimise.schemes.WearRate` and the traffic it was predicted over."""
+    """A check's :class:`~railprof_core.optimise.schemes.WearRate` (the nominal run: the fleet's mean
+    wheel on the design track), the traffic it was predicted over, and the P10/P50/P90 of its
+    ensemble members' rates (None with fewer than :data:`~.ensemble.MIN_MEMBERS`)."""
     if w is None:
         return None
     return {"depth_mm_per_mgt": _num(w.rate.depth_mm_per_mgt), "area_mm2_per_mgt": _num(w.rate.area_mm2_per_mgt),
-            "passes": w.passes, "steps": len(w.rows)}
+            "passes": w.passes, "steps": len(w.rows), "ensemble": rate_spread(w.members)}
 
 
 def _ratio(rec_iv: dict, std_iv: dict) -> float | None:
@@ -232,9 +235,11 @@ def _ratio(rec_iv: dict, std_iv: dict) -> float | None:
     return float(a / b) if a is not None and b else None
 
 
-def _entry(diag: SectionDiagnosis, rec: Recommendation, head: str, lines: list[str], hindcasts: tuple = ()) -> dict:
+def _entry(diag: SectionDiagnosis, rec: Recommendation, head: str, lines: list[str], params: AdviceParameters,
+           hindcasts: tuple = ()) -> dict:
     s = diag.section
     grinding = rec.chosen is not None
+    sig = rec.wear_significance() if grinding else None
     why_no_rec = ("no grinding recommended: the recommended profile is the current one" if not grinding else "")
     wear_err = "; ".join(rec.wear_errors)
     cur_iv = interval_dict(rec.wear_current, wear_err, s)
@@ -280,7 +285,13 @@ def _entry(diag: SectionDiagnosis, rec: Recommendation, head: str, lines: list[s
         "chosen_scheme": rec.candidates[rec.chosen].name if grinding else None,
         "wear_comparison": {"current": _rate_dict(rec.wear_compared),
                             "recommended": _rate_dict(rec.candidates[rec.chosen].wear) if grinding else None,
-                            "change": _num(rec.wear_change()) if grinding and rec.wear_change() is not None else None},
+                            "standard": _rate_dict(rec.wear_compared_standard),
+                            "change": _num(rec.wear_change()) if grinding and rec.wear_change() is not None else None,
+                            "change_ensemble": sig.change.to_dict() if sig is not None else None,
+                            "significant": sig.significant if sig is not None else None},
+        "ensemble": {"members": [m.to_dict() for m in ensemble_members(diag, params.ensemble_members,
+                                                                       params.ensemble_irregularity)],
+                     "rule": LEAST_WEAR_RULE},
         "dynamics": {"current": rec.dynamics_current.to_dict() if rec.dynamics_current else None,
                      "recommended": rec.dynamics_recommended.to_dict() if rec.dynamics_recommended else None},
         "notes": list(diag.notes) + list(rec.wear_errors),
@@ -349,7 +360,7 @@ def advise_section(campaign: Campaign, section_id: str, quick: bool = False, see
                  f"[{law.band_high[0]:.3g}, {law.band_high[1]:.3g}] on the high rail, {law.low:.3g} "
                  f"[{law.band_low[0]:.3g}, {law.band_low[1]:.3g}] on the low rail" if law.calibrated else
                  f"wear law {law.source}: intervals and wear rates are the engine's as published")
-    data = _entry(diag, rec, head, lines, hindcasts)
+    data = _entry(diag, rec, head, lines, p, hindcasts)
     return SectionAdvice(section_id, "advised", data["grinding_needed"], head, data, prov, diag, rec,
                          wall_s=time.perf_counter() - t0, hindcasts=hindcasts)
 
