@@ -38,4 +38,4 @@ class BudgetError(ParameterError):
 
 
 class ExecutionError(RailprofError):
-    """The execution engine (a Dask cluster) cannot be reached or lost a task."""
+    """The execution engine (a Dask cluster) cannot be reached."""

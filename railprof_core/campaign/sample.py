@@ -67,6 +67,30 @@ def sample_sections() -> tuple[Section, ...]:
     )
 
 
+LINE_RADII_M = (250.0, 1200.0)
+LINE_PASSES_PER_DAY = 720.0
+
+
+def line_sections(n: int = 24) -> tuple[Section, ...]:
+    """``n`` curves of a synthetic line (for network benchmarks): radii spread geometrically over
+    :data:`LINE_RADII_M`, turning left and right in turn, 40 m transitions, a 100 m circular curve and
+    300 m of tangent before each; line speed up to 80 km/h (``2.9 sqrt(R)`` km/h), 0.8 of the
+    equilibrium cant (at most 120 mm), slab and ballasted track in turn, ``LINE_PASSES_PER_DAY``
+    metro B cars (the R250 high rail worn 4.4 mm at the second campaign)."""
+    if int(n) != n or n < 1:
+        raise ParameterError(f"line sections must be a positive integer, got {n!r}")
+    out = []
+    for i, r in enumerate(np.geomspace(*LINE_RADII_M, int(n))):
+        r = float(np.round(r))
+        v = float(min(80.0, np.round(2.9 * np.sqrt(r))))
+        cant = float(min(120.0, 5.0 * np.round(0.8 * 11.8 * v * v / r / 5.0)))
+        sign = 1.0 if i % 2 == 0 else -1.0
+        out.append(Section(f"L{i + 1:02d}-R{r:.0f}", sign * r, cant, 40.0, 100.0, 40.0, 480.0 * i + 300.0, 1435.0,
+                           1 / 40, "CHN60", "U75V", TrackType.SLAB if i % 2 else TrackType.BALLASTED, v,
+                           (Traffic(_METRO_B, LINE_PASSES_PER_DAY, 4, 137.3, v),), "Line 2"))
+    return tuple(out)
+
+
 def rail_wear_mm(section: Section, days_since_grinding: float) -> tuple[float, float]:
     """(high-rail side wear, low-rail crown wear) in mm after ``days_since_grinding``."""
     mgt = section.mgt_per_day() * days_since_grinding
@@ -93,16 +117,18 @@ def _measured(p: Profile, rng: np.random.Generator, side: Side, source: str) -> 
     return q.replace(z_mm=z, side=side, source=source)
 
 
-def sample_campaign(seed: int = 7, campaigns: int = 2, spacing_days: float = CAMPAIGN_SPACING_DAYS) -> Campaign:
+def sample_campaign(seed: int = 7, campaigns: int = 2, spacing_days: float = CAMPAIGN_SPACING_DAYS,
+                    sections: tuple[Section, ...] | None = None) -> Campaign:
     """The sample campaign; the same ``seed`` (``campaigns``, at least 1, ``spacing_days`` apart)
-    always gives the same campaign. The bundled bag is ``sample_campaign(7)``."""
+    always gives the same campaign. The bundled bag is ``sample_campaign(7)``. ``sections``
+    replaces the three curves of :func:`sample_sections` (e.g. :func:`line_sections`)."""
     if int(campaigns) != campaigns or campaigns < 1:
         raise ParameterError(f"campaigns must be a positive integer, got {campaigns!r}")
     if not spacing_days > 0.0:
         raise ParameterError(f"campaigns must be a positive number of days apart, got {spacing_days!r}")
     days_of = float(spacing_days) * np.arange(campaigns)
     rng = np.random.default_rng(seed)
-    sections = sample_sections()
+    sections = sample_sections() if sections is None else tuple(sections)
     rails, irregularities = [], []
     for k, s in enumerate(sections):
         nominal = standard_profile(s.rail_profile)
@@ -148,4 +174,4 @@ def sample_campaign(seed: int = 7, campaigns: int = 2, spacing_days: float = CAM
                     meta={"seed": seed, "generator": "railprof_core.campaign.sample.sample_campaign"})
 
 
-__all__ = ["sample_campaign", "sample_sections", "rail_wear_mm", "worn_rail", "worn_wheel"]
+__all__ = ["LINE_PASSES_PER_DAY", "LINE_RADII_M", "line_sections", "sample_campaign", "sample_sections", "rail_wear_mm", "worn_rail", "worn_wheel"]

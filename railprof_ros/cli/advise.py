@@ -51,28 +51,43 @@ def section_ids(campaign, source: Path, sections: str | None) -> list[str]:
 
 
 def cmd_advise(args) -> int:
-    """The main job: grinding recommendation and maintenance interval per section (issue 8)."""
+    """The main job: grinding recommendation and maintenance interval per section (issue 8), one
+    Dask task per section (issue 15), each stored in ``--out`` as it finishes."""
     import time
 
     from tqdm import tqdm
 
+    from railprof_core.advice.batch import RESULTS_DIR, advise_sections
     from railprof_core.advice.report import write_report
-    from railprof_core.advice.section import advise_section
+    from railprof_core.parallel import engine
 
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers {args.workers}: give at least 1")
+    if args.workers is not None and args.scheduler:
+        raise ParameterError("--workers is the local cluster's size; with --scheduler the cluster's own workers run")
     source = Path(args.input) if args.input else SAMPLE_BAG
     campaign, problems = _load_advice_input(source)
     ids = section_ids(campaign, source, args.sections)
-    t0 = time.perf_counter()
-    advices = []
-    bar = tqdm(ids, desc="advise", unit="section", file=sys.stderr, disable=args.no_progress)
-    for sid in bar:
-        bar.set_postfix_str(sid)
-        advices.append(advise_section(campaign, sid, quick=args.quick, seed=args.seed,
-                                      progress=lambda label, sid=sid: bar.set_postfix_str(f"{sid}: {label}")))
     out = Path(args.out)
+    t0 = time.perf_counter()
+    resumed: list[str] = []
+    bar = tqdm(total=len(ids), desc="advise", unit="section", file=sys.stderr, disable=args.no_progress)
+
+    def done(advice, from_store: bool) -> None:
+        if from_store:
+            resumed.append(advice.section_id)
+        bar.set_postfix_str(f"{advice.section_id} {'resumed' if from_store else advice.status}")
+        bar.update()
+
+    with bar, engine(args.workers, args.scheduler) as client:
+        advices = advise_sections(campaign, ids, quick=args.quick, seed=args.seed, client=client, out_dir=out,
+                                  resume=args.resume, on_done=done)
     doc = write_report(advices, out, campaign.name or source.name, str(source), args.quick, problems)
     for s in doc["sections"]:
         print(f"{s['section_id']}: {s['rationale']}")
+    if resumed:
+        print(f"resumed {len(resumed)} of {len(ids)} sections from {out / RESULTS_DIR} (inputs unchanged): "
+              + ", ".join(resumed))
     bad = [a for a in advices if a.status != "advised"]
     print(f"wrote {out / 'advice.json'}, {out / 'report.html'} ({len(advices) - len(bad)} of {len(advices)} sections "
           f"analysed, {time.perf_counter() - t0:.1f} s{', quick mode' if args.quick else ''})")
@@ -88,4 +103,10 @@ def add_parsers(sub) -> None:
     ad.add_argument("--quick", action="store_true", help="fewer steps and coarser grids: a run of under a minute")
     ad.add_argument("--seed", type=int, default=0, help="seed of the optimiser")
     ad.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ad.add_argument("--workers", type=int, help="Dask worker processes of the local cluster, one thread each "
+                    "(default: one per core; 1: in this process)")
+    ad.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this existing Dask cluster instead "
+                    "(`dask scheduler` + `dask worker`; trusted networks only)")
+    ad.add_argument("--resume", action="store_true", help="reuse the sections already stored in --out/sections "
+                    "whose inputs, parameters, seed and version are unchanged")
     ad.set_defaults(func=cmd_advise, outputs={"out": DIR})

@@ -12,8 +12,14 @@ store's where left empty) go to :func:`railprof_core.advice.section.advise_secti
 comes back as GrindingRecommendation, MaintenanceAdvice and ContactDiagnostics, is kept in the
 store and, with ``publish``, published at once. A section that cannot be analysed answers
 ``success=false`` with the reason. ``quick`` runs the advice's quick settings.
+
+The advice runs on the execution engine of ``railprof advise`` (:mod:`railprof_core.advice.batch`):
+``workers`` > 1 starts a local Dask cluster (127.0.0.1 only) for the node's lifetime, which the
+section's independent pieces run on; ``scheduler`` (``tcp://HOST:PORT``) uses an existing cluster.
 """
 from __future__ import annotations
+
+from contextlib import ExitStack
 
 from railprof_ros.nodes.common import LATCHED_QOS, NAMESPACE, Health, declare, overrides, run_main
 
@@ -21,9 +27,10 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 
-from railprof_core.advice.section import advise_section
+from railprof_core.advice.batch import advise_sections
 from railprof_core.campaign import Campaign
 from railprof_core.errors import RailprofError
+from railprof_core.parallel import engine
 from railprof_msgs.msg import ContactDiagnostics, GrindingRecommendation, MaintenanceAdvice
 from railprof_msgs.srv import AdviseSection
 from railprof_ros import convert as cv
@@ -52,6 +59,12 @@ class Advisor(Node):
         self.pubs = {k: self.create_publisher(t, k, LATCHED_QOS) for k, t in _KINDS.items()}
         self.markers_pub = self.create_publisher(MarkerArray, "profiles_markers", LATCHED_QOS)
         self.quick = declare(self, "quick", False, "run the advice with its quick settings (seconds, not minutes)")
+        workers = declare(self, "workers", 1, "Dask worker processes of the advice's local cluster, kept for the "
+                          "node's lifetime (1: in this process)", read_only=True, lo=1, hi=1024)
+        scheduler = declare(self, "scheduler", "", "tcp://HOST:PORT of an existing Dask cluster to advise on "
+                            "instead (empty: local; trusted networks only)", read_only=True)
+        self._engine = ExitStack()
+        self.client = self._engine.enter_context(engine(workers, scheduler or None))
         self.build = cv.RclpyBuilder()
         self._published: dict[str, str] = {}
         group = MutuallyExclusiveCallbackGroup()
@@ -115,7 +128,8 @@ class Advisor(Node):
     def advise(self, req, res) -> None:
         if not req.section_id:
             raise cv.MessageError("advise_section needs a section_id")
-        advice = advise_section(self.campaign(req), req.section_id, quick=self.quick, seed=int(req.seed))
+        advice, = advise_sections(self.campaign(req), [req.section_id], quick=self.quick, seed=int(req.seed),
+                                  client=self.client)
         if advice.status != "advised":
             res.success, res.message = False, advice.rationale
             return
@@ -134,6 +148,7 @@ class Advisor(Node):
 
     def destroy_node(self) -> None:
         super().destroy_node()
+        self._engine.close()
         self.store.close()
 
 

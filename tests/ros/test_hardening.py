@@ -92,6 +92,22 @@ def test_advise_section_stores_an_inline_section_first(ros_context, tmp_path):
         node.destroy_node()
 
 
+def test_advisor_on_its_own_local_cluster_answers_and_closes_it(ros_context, tmp_path):
+    """``workers`` 2: the node keeps a two-worker local cluster for its lifetime; a section it
+    cannot analyse is answered on it (success=false with the reason), and the node closes the
+    cluster when destroyed."""
+    node = Advisor(context=ros_context, parameters={"store_path": str(tmp_path / "s.sqlite3"), "quick": True,
+                                                    "workers": 2})
+    try:
+        client = node.client
+        assert len(client.scheduler_info()["workers"]) == 2
+        res = node.on_request(AdviseSection.Request(section_id="S9-NOWHERE"), AdviseSection.Response())
+        assert not res.success and "S9-NOWHERE" in res.message
+    finally:
+        node.destroy_node()
+    assert client.status == "closed"
+
+
 def test_replay_with_nobody_listening_exits_non_zero_with_the_count(capsys):
     """It printed "all_acked": true and exited 0 with no node set running."""
     assert main(["replay", str(BAG), "--rate", "0", "--wait-subscribers", "0"]) == 2
