@@ -209,3 +209,23 @@ def test_wheel_wear_option_for_the_mean_fleet_wheel(r600, tmp_path):
                             settings=WearSettings(irregularity="class6", seed=1, wheel_wear_fleet_vehicles=1))
     assert one.steps[0].wheel_patch_wear_area_mm2 == pytest.approx(2.0 * pred.steps[0].wheel_patch_wear_area_mm2,
                                                                    rel=1e-9)
+
+
+def test_warm_started_steps_wear_as_cold_ones():
+    """A warm step (its run starts 5 m before the leading wheelset reaches the region, in the state
+    the last cold run had there) against the same step run from the route's start, on R600 with
+    class 6 irregularities: step 1 is cold in both; step 2 starts from the same profiles, and its
+    passes and wear per pass agree within 2 %. That is the engine's own noise floor: a 1e-9 mm
+    change of the rails moves step 2's passes by 1.4 % and step 3's by 20 % (the steps are sized on
+    the deepest point, which jumps between contact bands), so later steps are not compared."""
+    chn = standard_profile("CHN60")
+    lm = standard_profile("LM")
+    base = WearSettings(irregularity="class6", seed=1, max_depth_per_step_mm=0.0125)
+    cold, warm = (predict_rail_wear(R600, lm, chn, chn, steps=2, quick=True, settings=replace(base, warm_steps=w))
+                  for w in (0, 3))
+    assert warm.warm_state is not None and warm.warm_state[0] > 30.0  # starts well into the route
+    assert cold.warm_state is None
+    assert warm.steps[0].passes == cold.steps[0].passes
+    a, b = cold.steps[1], warm.steps[1]
+    assert b.passes == pytest.approx(a.passes, rel=0.02)
+    assert b.area_applied_mm2.sum() / b.passes == pytest.approx(a.area_applied_mm2.sum() / a.passes, rel=0.02)

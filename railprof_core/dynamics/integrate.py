@@ -23,7 +23,7 @@ from ..contact.hertz import G_STEEL_PA
 from ..errors import DynamicsError
 from . import _kernels as K
 from .model import Model, check_speed, contact_record_buffer, kernel_inputs, state_derivative, static_state
-from .track import Irregularities, Route, sample_route
+from .track import ROUTE_STEP_M, Irregularities, Route, sample_route
 from .vehicle import GRAVITY_M_S2
 
 CREEP_MODELS = {"kalker": K.CREEP_KALKER_SHE, "fastsim": K.CREEP_FASTSIM, "linear": K.CREEP_KALKER_LINEAR}
@@ -275,7 +275,10 @@ def _static_wheel_load(model: Model) -> float:
 
 def _kernel_setup(model, route, speed_m_s, irregularities, settings, s_start_m, s_end_m):
     x_min, x_max = model.extent_m
-    geometry = sample_route(route, s_start_m + x_min - 2.0, s_end_m + x_max + 2.0)
+    # the geometry on a grid anchored at chainage 0, so that a run started later samples it where a
+    # run from the start does
+    s_from = math.floor((s_start_m + x_min - 2.0) / ROUTE_STEP_M) * ROUTE_STEP_M
+    geometry = sample_route(route, s_from, s_end_m + x_max + 2.0)
     if irregularities is None:
         irr, i0, ids = np.zeros((0, 4)), 0.0, 1.0
     else:
@@ -294,20 +297,23 @@ def simulate(
     x0: np.ndarray | None = None,
     distance_m: float | None = None,
     progress: Callable[[float], None] | None = None,
+    start_m: float = 0.0,
 ) -> SimulationResult:
-    """Run the model over the route at constant speed, from the rear wheelset at chainage 0 until the
-    leading one reaches the end (or for ``distance_m``), starting from ``x0`` (default: at rest,
-    :func:`static_state`). ``progress`` receives the completed fraction."""
+    """Run the model over the route at constant speed, from the rear-most body at chainage
+    ``start_m`` (default 0) until the leading one reaches the end (or for ``distance_m``), starting
+    from ``x0`` (default: at rest, :func:`static_state`; a later start takes the state a run from 0
+    had there). The irregularities fade in from the route's start wherever the run starts.
+    ``progress`` receives the completed fraction."""
     x_min, x_max = model.extent_m
-    s_start = -x_min
-    travel = route.length_m - (x_max - x_min) if distance_m is None else distance_m
+    s_start = start_m - x_min
+    travel = route.length_m - (x_max - x_min) - start_m if distance_m is None else distance_m
     if not travel > 0.0:
         raise DynamicsError(f"the route ({route.length_m:g} m) is shorter than the vehicle ({x_max - x_min:g} m)")
     check_speed(speed_m_s)
     TIME_STEPS.check(travel / speed_m_s / settings.dt_s, f"a {travel:g} m run at {speed_m_s:g} m/s by "
                      f"{settings.dt_s:g} s", "use a larger time step or a shorter route")
     if irregularities is not None:
-        irregularities = irregularities.faded_in(s_start + x_max, settings.irregularity_fade_m)
+        irregularities = irregularities.faded_in(x_max - x_min, settings.irregularity_fade_m)
     inputs = _kernel_setup(model, route, speed_m_s, irregularities, settings, s_start, s_start + travel)
     x = static_state(model) if x0 is None else np.array(x0, dtype=float)
     if x.shape != (2 * model.n_dof,):

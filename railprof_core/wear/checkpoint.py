@@ -69,6 +69,8 @@ def save(directory: str | Path, digest: str, run) -> Path:
     if run.wheel_arcs:
         wheel = [[[a]] for a in run.wheel_arcs]
         arrays.update(wheel_s=_pack(wheel, "s_mm"), wheel_y=_pack(wheel, "y_mm"), wheel_z=_pack(wheel, "z_mm"))
+    if run.warm is not None:
+        arrays["warm_x"] = run.warm[1]
     for i, c in enumerate(run.contact):
         arrays[f"rrd_y_{i}"], arrays[f"rrd_{i}"] = c.y_mm, c.rrd_mm
         arrays[f"rail_y_left_{i}"], arrays[f"rail_y_right_{i}"] = c.rail_y_left_mm, c.rail_y_right_mm
@@ -79,6 +81,7 @@ def save(directory: str | Path, digest: str, run) -> Path:
         "contact": [{"equivalent_conicity": c.equivalent_conicity, "max_contact_jump_mm": c.max_contact_jump_mm}
                     for c in run.contact],
         "static_wheel_load_n": run.static_wheel_load_n,
+        "warm_start_m": run.warm[0] if run.warm is not None else None,
         "names": [run.nominal[0].name, run.nominal[1].name],
     }
     _atomic(d / STATE_JSON, lambda fh: fh.write(json.dumps(meta).encode()))
@@ -116,6 +119,7 @@ def restore(directory: str | Path, digest: str, run) -> bool:
         run.contact = [ContactState(c["equivalent_conicity"], c["max_contact_jump_mm"], z[f"rrd_y_{i}"], z[f"rrd_{i}"],
                                     z[f"rail_y_left_{i}"], z[f"rail_y_right_{i}"])
                        for i, c in enumerate(meta["contact"])]
+        run.warm = (float(meta["warm_start_m"]), np.array(z["warm_x"])) if meta.get("warm_start_m") is not None else None
     run.steps = [WearStep.from_json(s) for s in meta["steps"]]
     run.static_wheel_load_n = float(meta["static_wheel_load_n"])
     return True

@@ -57,6 +57,11 @@ SEED003_REGION_M = 45.0
 """Length of seed 003's wear-calculation region (its flexible track, §4: transition and circular curve)."""
 SEED003_REGION_IN_CURVE_M = 25.0
 """Part of that region assumed inside the circular curve (the seed does not say; 20 m of transition precede it)."""
+WARM_SETTLE_M = 5.0
+"""Travel (m) of a warm-started run before its leading wheelset reaches the wear region: the
+transient of a state taken from the profiles of up to ``warm_steps`` steps before (wheelsets a
+few hundredths of a millimetre off their new contact) decays well within it
+(tests/test_wear_prediction.py compares warm and cold steps)."""
 PATCH_CHUNK = 800
 """FASTSIM patches per batch (bounds the memory of the 40 × 40 fields)."""
 RATE_TOL = 0.1
@@ -103,7 +108,10 @@ class WearSettings:
     within [1/(1 + tol), 1 + tol] grows, outside [1/(1 + tol)², (1 + tol)²] shrinks. The rule sees
     depths and ratios of wear per pass only, never passes, so a law scaled by k (on both rails)
     still runs through the same profiles after 1/k of the passes. ``rate_tol``: default
-    :data:`RATE_TOL`, with its measurement."""
+    :data:`RATE_TOL`, with its measurement.
+    ``warm_steps``: after each step whose dynamics run from the route's start (a cold step), this
+    many steps start their run :data:`WARM_SETTLE_M` before the leading wheelset reaches the
+    region, in the state the cold run had there (:func:`_step_contacts`); 0 runs every step cold."""
 
     passes_per_step: float = 2500.0
     max_depth_per_step_mm: float | None = None
@@ -130,6 +138,7 @@ class WearSettings:
     wheel_wear_fleet_vehicles: int | None = None
     wheel_material: str = "CL60"
     wear_scale: float | tuple[float, float] = 1.0
+    warm_steps: int = 3
     dynamics: Settings = field(default_factory=Settings)
 
     def __post_init__(self) -> None:
@@ -159,6 +168,8 @@ class WearSettings:
                                  "max_depth_per_step_mm at or below it")
         if not (math.isfinite(self.rate_tol) and self.rate_tol > 0.0):
             raise ParameterError(f"the rate tolerance of adaptive steps must be a positive number, got {self.rate_tol!r}")
+        if isinstance(self.warm_steps, bool) or not isinstance(self.warm_steps, int) or self.warm_steps < 0:
+            raise ParameterError(f"warm steps {self.warm_steps!r}: give a whole number, 0 or more")
 
     def rail_wear_scale(self, high: int) -> np.ndarray:
         """:attr:`wear_scale` per rail index (0 left, 1 right) for the high rail's index ``high``."""
@@ -303,6 +314,7 @@ class WearPrediction:
     input_hash: str
     wheel_arcs: tuple = ()
     static_wheel_load_n: float = math.nan
+    warm_state: tuple[float, np.ndarray] | None = None
 
     @property
     def low(self) -> int:
@@ -431,6 +443,7 @@ class _Run:
     wheel_arcs: list
     placed_as: tuple[Profile, Profile]
     static_wheel_load_n: float = math.nan
+    warm: tuple[float, np.ndarray] | None = None
 
     def wheel_now(self) -> Profile:
         """The fleet wheel now: the given profile until a step has worn it."""
@@ -476,18 +489,39 @@ def _dynamics_table(run: _Run, arcs_now, whole: WheelRailTable) -> WheelRailTabl
 def _step_contacts(run: _Run, arcs_now, whole: WheelRailTable, progress: Callable[[float], None] | None):
     """One dynamics run on the step's profiles until the rear wheelset has passed the region, and
     the contacts of the records that eq. 12 assigns to the sections: contacts (m, 2, slots, fields),
-    section and weight per row, and the dynamics wall time (tables included)."""
+    section and weight per row, and the dynamics wall time (tables included). A cold step runs from
+    the route's start and keeps its state at :func:`_warm_start_m` (``run.warm``); the next
+    ``warm_steps`` steps start there in that state."""
     st = run.settings
     t0 = time.perf_counter()
     table = _dynamics_table(run, arcs_now, whole)
     dyn = replace(st.dynamics, record_step_m=st.sample_spacing_m, mu=st.mu)
     travel = run.sections_route_m[-1] + st.section_spacing_m
-    sim = simulate(vehicle_model(run.veh, table), run.route, run.speed_m_s, run.irregularities, dyn,
-                   distance_m=travel, progress=(lambda f: progress(0.7 * f)) if progress else None)
+    model = vehicle_model(run.veh, table)
+    warm = run.warm if run.warm is not None and len(run.steps) % (st.warm_steps + 1) != 0 else None
+    start, x0 = warm if warm is not None else (0.0, None)
+    sim = simulate(model, run.route, run.speed_m_s, run.irregularities, dyn, x0=x0, distance_m=travel - start,
+                   progress=(lambda f: progress(0.7 * f)) if progress else None, start_m=start)
+    if warm is None and st.warm_steps > 0:
+        run.warm = _warm_state(run, sim, model)
     run.static_wheel_load_n = sim.static_wheel_load_n
     chain = np.column_stack([sim.wheelset_chainage_m(w) for w in range(sim.wheelset_x_m.size)])
     a = assign_samples(chain, run.sections_route_m, st.section_spacing_m)
     return sim.contacts[a.sample, a.wheelset], a.section, a.weight, time.perf_counter() - t0
+
+
+def _warm_state(run: _Run, sim, model) -> tuple[float, np.ndarray] | None:
+    """(rear-most body's chainage, state) of the record of a cold run where its leading wheelset is
+    :data:`WARM_SETTLE_M` before the wear region's first window; None when that is less than a
+    metre into the route (a warm start would save nothing)."""
+    x_min, _ = model.extent_m
+    lead = float(sim.wheelset_x_m.max())
+    first = run.sections_route_m[0] - 0.5 * run.settings.section_spacing_m
+    rear = sim.s_m + x_min  # the rear-most body's chainage per record
+    k = int(np.searchsorted(rear, first - (lead - x_min) - WARM_SETTLE_M, "right")) - 1
+    if k < 1 or rear[k] < 1.0:
+        return None
+    return float(rear[k]), sim.x[k].copy()
 
 
 def step_depth_mm(settings: WearSettings, done: list[WearStep], area_per_pass_mm2: float) -> float:
@@ -673,7 +707,7 @@ def predict_rail_wear(
                                  f"{digest})")
         run.arcs, run.applied, run.steps = list(resume_from.arcs), list(resume_from.applied_depth_mm), list(resume_from.steps)
         run.contact, run.wheel_arcs = list(resume_from.contact), list(resume_from.wheel_arcs) or run.wheel_arcs
-        run.static_wheel_load_n = resume_from.static_wheel_load_n
+        run.static_wheel_load_n, run.warm = resume_from.static_wheel_load_n, resume_from.warm_state
     wall0 = time.perf_counter()
     table = _table(run, run.arcs[-1])
     run.contact = run.contact[: len(run.arcs) - 1] + [_contact_state(table)]
@@ -708,5 +742,6 @@ def _prediction(run: _Run, digest: str, wall0: float) -> WearPrediction:
         applied_depth_mm=tuple(run.applied), steps=tuple(run.steps), contact=tuple(run.contact),
         mgt_per_pass=mgt_per_pass, wheel_arcs=tuple(run.wheel_arcs), passes_per_day=run.section.passes_per_day(),
         wall_s=time.perf_counter() - wall0, input_hash=digest, static_wheel_load_n=run.static_wheel_load_n,
+        warm_state=run.warm,
     )
 
