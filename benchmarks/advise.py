@@ -1,8 +1,10 @@
 """The main job's wall time (issue 13 §5): `railprof advise` on the bundled sample campaign
 (bags/sample_campaign: three curves, two campaigns), full mode (hindcast, calibration, intervals to
-the limit for current, standard-template and recommended rails) or ``--quick``. Prints one JSON
-object: mode, wall time, and per section the calibration factors and the three P50 intervals (days,
-None beyond the horizon). Run: ``.venv/bin/python benchmarks/advise.py [--quick]``.
+the limit for current, standard-template and recommended rails, the ensemble) or ``--quick``, on
+the local Dask cluster (``--workers N``, default one per core). Prints one JSON object: mode,
+workers, wall time, and per section the calibration factors, the three P50 intervals with their
+P10–P90 bands (days, None beyond the horizon) and whether the recommendation's wear change is
+significant. Run: ``.venv/bin/python benchmarks/advise.py [--quick] [--workers N]``.
 """
 
 from __future__ import annotations
@@ -16,10 +18,11 @@ from pathlib import Path
 from railprof_ros.cli import main
 
 
-def run(quick: bool) -> dict:
+def run(quick: bool, workers: int | None) -> dict:
     with tempfile.TemporaryDirectory() as out:
         t0 = time.perf_counter()
-        rc = main(["advise", "--out", out, "--no-progress", *(["--quick"] if quick else [])])
+        rc = main(["advise", "--out", out, "--no-progress", *(["--quick"] if quick else []),
+                   *(["--workers", str(workers)] if workers else [])])
         wall = time.perf_counter() - t0
         doc = json.loads((Path(out) / "advice.json").read_text())
     sections = {}
@@ -29,12 +32,21 @@ def run(quick: bool) -> dict:
         cal = s["calibration"]
         sections[s["section_id"]] = {
             "calibrated": cal["calibrated"], "factor_high": cal["high"]["factor"], "factor_low": cal["low"]["factor"],
-            **{f"interval_days_{k}": s["interval"][k]["days"] for k in ("current", "standard", "recommended")},
+            **{f"interval_days_{k}": _days(s["interval"][k]) for k in ("current", "standard", "recommended")},
             "recommended_vs_standard": s["interval"]["recommended_vs_standard"],
+            "wear_change_significant": s["wear_comparison"]["significant"],
         }
-    return {"benchmark": "advise_sample_campaign", "mode": "quick" if quick else "full", "exit_status": rc,
-            "wall_s": round(wall, 1), "sections": sections}
+    return {"benchmark": "advise_sample_campaign", "mode": "quick" if quick else "full", "workers": workers,
+            "exit_status": rc, "wall_s": round(wall, 1), "sections": sections}
+
+
+def _days(iv: dict) -> dict:
+    band = iv.get("band") or {}
+    return {"p50": iv["days"], "p10": (band.get("p10") or {}).get("days"), "p90": (band.get("p90") or {}).get("days"),
+            "beyond_horizon_years": iv.get("beyond_horizon_years"), "limit": iv.get("limit")}
 
 
 if __name__ == "__main__":
-    print(json.dumps(run("--quick" in sys.argv[1:]), indent=1))
+    argv = sys.argv[1:]
+    n = int(argv[argv.index("--workers") + 1]) if "--workers" in argv else None
+    print(json.dumps(run("--quick" in argv, n), indent=1))

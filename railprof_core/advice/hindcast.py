@@ -209,19 +209,20 @@ def _widened(section: Section, before: dict) -> Section:
     return replace(section, gauge_mm=section.gauge_mm + sum(max(m.side_wear_mm, 0.0) for m in before.values()))
 
 
-def _along_run(pred, rail: int, start, nominal: Profile) -> tuple[np.ndarray, np.ndarray]:
-    """Per state of a prediction, the mean over its wear sections of the change from ``start``
-    (states, nodes; :func:`normal_change_mm`) and of the wear measures (states, 3: side wear,
-    vertical wear, worn area) of one rail, each section's own profile measured after the cleaning
-    and smoothing a measurement gets (:func:`~railprof_core.advice.diagnose.aligned_measurement`),
-    so that prediction and measurement are compared alike."""
-    changes, measures = [], []
-    for p in range(len(pred.steps) + 1):
-        profiles = [smoothed(clean_profile(pred.profile(p, rail, j))[0]) for j in range(pred.chainage_m.size)]
-        changes.append(nan_mean([normal_change_mm(start, q) for q in profiles], axis=0))
-        ms = [wear_measures(q, nominal, gauge_depth_mm=pred.settings.gauge_depth_mm) for q in profiles]
-        measures.append(np.mean([(m.side_wear_mm, m.vertical_wear_mm, m.worn_area_mm2) for m in ms], axis=0))
-    return np.array(changes), np.array(measures)
+def _along_run(pred, rail: int, start, nominal: Profile, done: list | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Per state of a prediction, the change from ``start`` (states, nodes; :func:`normal_change_mm`)
+    and the wear measures (states, 3: side wear, vertical wear, worn area) of one rail's mean
+    profile over its wear sections (2 m of steady curving in quick mode, where the sections wear
+    alike), measured after the cleaning and smoothing a measurement gets
+    (:func:`~railprof_core.advice.diagnose.aligned_measurement`), so that prediction and
+    measurement are compared alike. ``done``: the (change, measures) of the states already
+    evaluated, extended in place (a run continued by the hindcast evaluates its new states only)."""
+    done = [] if done is None else done
+    for p in range(len(done), len(pred.steps) + 1):
+        q = smoothed(clean_profile(pred.mean_profile(p, rail))[0])
+        m = wear_measures(q, nominal, gauge_depth_mm=pred.settings.gauge_depth_mm)
+        done.append((normal_change_mm(start, q), (m.side_wear_mm, m.vertical_wear_mm, m.worn_area_mm2)))
+    return np.array([c for c, _ in done]), np.array([m for _, m in done])
 
 
 def _profile_from_change(start, change: np.ndarray, name: str) -> Profile:
@@ -280,6 +281,7 @@ def hindcast_pair(campaign: Campaign, section: Section, older: list[RailMeasurem
     area_growth = {role: float(wear_measures(r.later, nominal).worn_area_mm2 - before[role].worn_area_mm2)
                    for role, r in rails.items()}
     overshoot, pred = OVERSHOOT, None
+    evaluated = {role: [] for role in rails}
     while True:
         def worn_enough(pred, overshoot=overshoot) -> bool:
             area = pred.worn_area_mm2()[-1]
@@ -290,7 +292,7 @@ def hindcast_pair(campaign: Campaign, section: Section, older: list[RailMeasurem
                                  quick=True, settings=settings, until=worn_enough, resume_from=pred)
         run_passes = pred.cumulative_passes
         index = {"high": pred.high, "low": pred.low}
-        along = {role: _along_run(pred, index[role], start_arcs[role], nominal) for role in rails}
+        along = {role: _along_run(pred, index[role], start_arcs[role], nominal, evaluated[role]) for role in rails}
         predicted = {role: a[0] for role, a in along.items()}
         fits = {role: fit_wear_scale(start_arcs[role], run_passes, predicted[role], measured[role], passes,
                                      noise_mm=rails[role].noise_mm, n_bootstrap=n_bootstrap, seed=seed)
