@@ -9,7 +9,7 @@ import pytest
 from scipy.stats import lognorm
 
 from railprof_core.advice.diagnose import LawScale, diagnose_section
-from railprof_core.advice.ensemble import (MemberWear, Spread, compare, ensemble_members, factor_at, interval_band,
+from railprof_core.advice.ensemble import (MemberWear, Spread, compare, ensemble_members, factor_at, interval_spread,
                                            wheelset_profile)
 from railprof_core.advice.recommend import AdviceParameters, least_wearing
 from railprof_core.advice.section import advise_section
@@ -87,13 +87,14 @@ def test_least_wearing_keeps_the_designs_that_do_not_differ_significantly():
     assert least_wearing([c, None, a]) == [2]
 
 
-def test_interval_band_scales_the_interval_by_the_members_rates():
+def test_interval_spread_scales_the_interval_by_the_members_rates():
     # members wearing the governing rail 0.8 … 1.25 times as fast as the nominal run: intervals 1/that
-    members = tuple(MemberWear(i, WearRate(d, 1.0), {"high": d, "low": 0.0}, 100.0)
-                    for i, d in enumerate([0.8, 0.9, 1.0, 1.1, 1.25]))
-    p10, p90 = interval_band(1000.0, "high", 1.0 / 100.0, members)
-    assert p10 == pytest.approx(np.percentile(1000.0 / np.array([0.8, 0.9, 1.0, 1.1, 1.25]), 10))
-    assert p90 == pytest.approx(np.percentile(1000.0 / np.array([0.8, 0.9, 1.0, 1.1, 1.25]), 90))
+    rates = np.array([0.8, 0.9, 1.0, 1.1, 1.25])
+    members = tuple(MemberWear(i, WearRate(d, 1.0), {"high": d, "low": 0.0}, 100.0) for i, d in enumerate(rates))
+    s = interval_spread(1000.0, "high", 1.0 / 100.0, members)
+    for got, q in ((s.p10, 10), (s.p50, 50), (s.p90, 90)):
+        assert got == pytest.approx(np.percentile(1000.0 / rates, q))
+    assert interval_spread(1000.0, "high", 0.01, members[:4]) is None
 
 
 def _perturbed(campaign, eps_mm: float, seed: int = 7):

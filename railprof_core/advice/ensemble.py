@@ -158,18 +158,17 @@ def rate_spread(members: tuple[MemberWear, ...]) -> dict | None:
     return {"depth_mm_per_mgt": depth.to_dict(), "area_mm2_per_mgt": area.to_dict()}
 
 
-def interval_band(passes: float, role: str, nominal_depth_per_pass: float,
-                  members: tuple[MemberWear, ...]) -> tuple[float, float] | None:
-    """P10 and P90 of the interval over the members (vehicle passes): the run-to-limit interval
+def interval_spread(passes: float, role: str, nominal_depth_per_pass: float,
+                    members: tuple[MemberWear, ...]) -> Spread | None:
+    """P10 / P50 / P90 of the interval over the members (vehicle passes): the run-to-limit interval
     ``passes`` of the nominal run × the nominal run's deepest wear per pass of the governing rail
     ``role`` / the member's, over the same comparison traffic (the interval of a member that wears
     that rail k times as fast is 1/k as long: exact for a uniform scale of the law, first order for
     a wheelset or an irregularity); None with fewer than :data:`MIN_MEMBERS` members."""
     ratios = [nominal_depth_per_pass / (m.max_depth_mm[role] / m.passes) for m in members
               if m.passes > 0.0 and m.max_depth_mm.get(role, 0.0) > 0.0]
-    s = Spread.of([passes * r for r in ratios])
-    return None if s is None else (s.p10, s.p90)
+    return Spread.of([passes * r for r in ratios])
 
 
 __all__ = ["Comparison", "MIN_MEMBERS", "Member", "MemberWear", "Spread", "compare", "ensemble_members", "factor_at",
-           "interval_band", "rate_spread", "wheelset_profile"]
+           "interval_spread", "rate_spread", "wheelset_profile"]

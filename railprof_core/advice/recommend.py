@@ -32,7 +32,7 @@ from ..wear import MaintenanceInterval, MaintenanceLimits, WearSettings, mainten
 from ..parallel import parallel_map
 from ..wear.interval import ExtraLimit, LimitCrossing, default_horizon_passes, first_crossing, run_to_limit
 from .diagnose import ENVELOPE_STEP_MM, PairContact, SectionDiagnosis, pair_contact, smoothed, tread_jumps
-from .ensemble import Comparison, Member, MemberWear, Spread, compare, ensemble_members, interval_band
+from .ensemble import Comparison, Member, MemberWear, Spread, compare, ensemble_members, interval_spread
 
 CONICITY_LIMITS = ((60.0, None), (120.0, 0.40), (160.0, 0.35), (230.0, 0.30), (math.inf, 0.25))
 """Largest mean equivalent conicity of the track by line speed (km/h upper bound, tan γe; None: no
@@ -453,7 +453,8 @@ class WearCheck:
     steps: :func:`check_wear`) and its ensemble members' wear (``members``, :mod:`.ensemble`). An
     interval run to the limit (:func:`interval_to_limit`) also has ``band_passes`` (P10, P90 over
     the ensemble, or under the calibration band's factors without one; None beyond the horizon),
-    ``horizon_passes`` and whether the law was ``calibrated``."""
+    ``horizon_passes``, whether the law was ``calibrated`` and ``run_passes``, the run's own
+    interval (the interval's passes are the ensemble's P50 where there is one)."""
 
     passes: float
     max_depth_mm: dict
@@ -466,6 +467,7 @@ class WearCheck:
     horizon_passes: float | None = None
     calibrated: bool = False
     members: tuple[MemberWear, ...] = ()
+    run_passes: float | None = None
 
     def side_wear_rate_mm_per_mgt(self) -> float | None:
         """Predicted side-wear growth of the high rail per MGT over the simulated steps."""
@@ -663,8 +665,9 @@ def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Prof
     profiles of scale k are those of scale k' after k'/k of the passes), the interval under the
     calibration band's factors of the governing rail is the interval × k / k_high (P10) and
     × k / k_low (P90); the run goes to the horizon × k_high / k so that P10 is found within it.
-    With ``ensemble`` (the pair's :func:`check_wear`, with members) the band is the ensemble's
-    instead (:func:`~.ensemble.interval_band`: wheelsets, irregularities and the calibration band)."""
+    With ``ensemble`` (the pair's :func:`check_wear`, with members) the interval is the ensemble's
+    P50 and the band its P10–P90 instead (:func:`~.ensemble.interval_spread`: wheelsets,
+    irregularities and the calibration band); the run's own interval is kept (``run_passes``)."""
     veh = vehicle_for(diag.section, params)
     nominal = diag.rails["high"].nominal
     law = diag.law
@@ -703,19 +706,24 @@ def interval_to_limit(diag: SectionDiagnosis, rail_high: Profile, rail_low: Prof
     except RailprofError as exc:
         return None, f"wear prediction to the limit failed: {exc}"
     band: tuple[float | None, float | None] = (None, None)
+    run_passes = iv.passes
     if iv.passes is not None:
         role = _governing_role(pred, iv)
         k, (k_lo, k_hi) = (law.high, law.band_high) if role == "high" else (law.low, law.band_low)
         p10, p90 = iv.passes * k / k_hi, iv.passes * k / k_lo
-        if ensemble is not None and ensemble.passes > 0.0 and ensemble.max_depth_mm[role] > 0.0:
-            p10, p90 = interval_band(iv.passes, role, ensemble.max_depth_mm[role] / ensemble.passes,
-                                     ensemble.members) or (p10, p90)
+        spread = (interval_spread(iv.passes, role, ensemble.max_depth_mm[role] / ensemble.passes, ensemble.members)
+                  if ensemble is not None and ensemble.passes > 0.0 and ensemble.max_depth_mm[role] > 0.0 else None)
+        if spread is not None:  # the ensemble's median and band (the run's own interval: run_passes)
+            p10, p90 = spread.p10, spread.p90
+            iv = replace(iv, passes=spread.p50, mgt=spread.p50 * pred.mgt_per_pass,
+                         days=spread.p50 / pred.passes_per_day if pred.passes_per_day > 0.0 else None)
         band = (p10 if p10 <= horizon else None, p90 if p90 <= horizon else None)
         if iv.passes > horizon:  # found only in the extended run: beyond the horizon at P50
             iv = replace(iv, passes=None, mgt=None, days=None, limit=None, beyond_horizon_passes=horizon)
     elif iv.beyond_horizon_passes is not None:
         iv = replace(iv, beyond_horizon_passes=horizon)
-    return _wear_check(pred, iv, band_passes=band, horizon_passes=horizon, calibrated=law.calibrated), ""
+    return _wear_check(pred, iv, band_passes=band, horizon_passes=horizon, calibrated=law.calibrated,
+                       run_passes=run_passes), ""
 
 
 @dataclass(frozen=True)

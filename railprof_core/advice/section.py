@@ -85,8 +85,9 @@ def _amount(passes: float | None, mgt_per_pass: float, passes_per_day: float) ->
 
 
 def interval_dict(w: WearCheck | None, why_missing: str, section: Section | None = None) -> dict:
-    """``passes``, ``mgt``, ``days`` (P50; None beyond the horizon), ``limit``, ``band`` (P10, P90:
-    over the ensemble, or the calibration band of the governing rail without one), ``beyond_horizon_years`` (None, or the horizon
+    """``passes``, ``mgt``, ``days`` (P50 over the ensemble, or the run's own; None beyond the
+    horizon), ``limit``, ``band`` (P10, P90: over the ensemble, or the calibration band of the
+    governing rail without one), ``run_to_limit`` (the run of the fleet's mean wheel itself), ``beyond_horizon_years`` (None, or the horizon
     when no limit is reached within it) and how it was found; ``section``'s traffic converts the
     band's passes."""
     passes_per_day = section.passes_per_day() if section is not None else 0.0
@@ -103,7 +104,7 @@ def interval_dict(w: WearCheck | None, why_missing: str, section: Section | None
            "band": {"p10": _amount(w.band_passes[0], mgt_per_pass, passes_per_day),
                     "p90": _amount(w.band_passes[1], mgt_per_pass, passes_per_day)},
            "beyond_horizon_years": horizon_years if iv.beyond_horizon_passes is not None else None,
-           "calibrated": bool(w.calibrated)}
+           "calibrated": bool(w.calibrated), "run_to_limit": _amount(w.run_passes, mgt_per_pass, passes_per_day)}
     law = "the calibrated wear law" if w.calibrated else "the wear law uncalibrated"
     if iv.beyond_horizon_passes is not None:
         out["note"] = f"no limit reached within {horizon_years:g} years of traffic ({law})"
