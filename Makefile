@@ -22,10 +22,12 @@ $(STAMP): pyproject.toml
 $(MSGS_STAMP): $(STAMP) $(MSGS_SRC)
 	$(PY) scripts/build_msgs.py
 
-# all tests, then the kernels' once more with every array access checked (own numba cache: the flag
-# is not part of its key)
+# all tests on TEST_WORKERS pytest-xdist workers (tests sharing a costly fixture are grouped onto one
+# worker, the long groups sent first: tests/conftest.py), then the kernels' once more with every
+# array access checked (own numba cache: the flag is not part of its key)
+TEST_WORKERS ?= 2
 test: $(STAMP) $(MSGS_STAMP)
-	RAILPROF_REQUIRE_ROS=1 $(PY) -m pytest -q
+	RAILPROF_REQUIRE_ROS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder
 	NUMBA_BOUNDSCHECK=1 NUMBA_CACHE_DIR=$(VENV)/numba-boundscheck $(PY) -m pytest -q tests/test_kernel_bounds.py
 
 demo: $(STAMP) $(MSGS_STAMP)

@@ -1,13 +1,18 @@
 """Fixtures for launch-free ROS 2 tests on real rclpy and Fast DDS, confined to this machine.
 
 The environment is fixed here, before anything imports rclpy: Fast DDS profile with shared memory
-and 127.0.0.1-only UDP (no multicast), and one ROS_DOMAIN_ID for this pytest run, derived from the
-pid and probed free, so concurrent runs on the same host do not see each other.
+and 127.0.0.1-only UDP (no multicast), and one ROS_DOMAIN_ID for this pytest process, derived from
+the pid and probed free, so concurrent runs on the same host do not see each other. Under
+pytest-xdist every worker is its own process with its own domain: worker ``gwN`` of ``W`` takes its
+id only from the ids ``d`` with ``(d - 1) % W == N`` (and ``W <= 100``), so two workers of one run
+never share a domain whatever the probe finds, and the probe keeps them off other runs' domains.
 """
 from __future__ import annotations
 
+import errno
 import math
 import os
+import socket
 import time
 from collections.abc import Callable, Iterator
 
@@ -15,7 +20,37 @@ import pytest
 
 from railprof_ros import env
 
-DDS_ENV = env.prepare(localhost=True, domain_id="auto", force=True)
+
+def _xdist_domain_id() -> int | None:
+    """This xdist worker's domain id (None outside xdist): from its own residue class of 1..100,
+    starting at an offset derived from the run's pid, skipping domains in use on this host."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    if not worker.startswith("gw"):
+        return None
+    index, count = int(worker[2:]), int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    if not 1 <= count <= 100:
+        raise RuntimeError(f"{count} xdist workers: at most 100 get a ROS domain id each in 1..100")
+    ids = [d for d in range(1, 101) if (d - 1) % count == index % count]
+    start = os.getppid() % len(ids)  # the controller's pid: concurrent runs start apart
+    order = ids[start:] + ids[:start]
+    for d in order:
+        if not _port_in_use(env.rtps_discovery_port(d)):
+            return d
+    return order[0]
+
+
+def _port_in_use(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError as exc:
+            return exc.errno == errno.EADDRINUSE
+    return False
+
+
+_WORKER_DOMAIN = _xdist_domain_id()
+DDS_ENV = env.prepare(localhost=True, domain_id="auto" if _WORKER_DOMAIN is None else _WORKER_DOMAIN,
+                      force=True)
 
 _REQUIRED = bool(os.environ.get("RAILPROF_REQUIRE_ROS") or os.environ.get("CI"))
 ROS_MISSING = ""
