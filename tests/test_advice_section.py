@@ -77,8 +77,13 @@ def test_interval_entries(worn_advice):
         assert entry["extrapolated"] is False and "too far" not in entry["note"]
         if entry["days"] is not None:
             assert entry["days"] >= 0.0 and entry["mgt"] >= 0.0 and entry["limit"]
-            for q in ("p10", "p90"):  # uncalibrated in quick mode: the band is the interval itself
-                assert entry["band"][q]["days"] == pytest.approx(entry["days"])
+            # issue 13 §4: P50 and P10–P90 over the ensemble (uncalibrated in quick mode: wheelsets
+            # and irregularities only), around the run of the mean wheel itself (run_to_limit)
+            lo, hi = entry["band"]["p10"]["days"], entry["band"]["p90"]["days"]
+            assert lo is not None and lo <= entry["days"] + 1e-9 and (hi is None or entry["days"] <= hi + 1e-9)
+            assert entry["run_to_limit"]["days"] is not None
+            if entry["days"] == 0.0:  # due now: every member too
+                assert lo == hi == entry["run_to_limit"]["days"] == 0.0
         else:
             assert entry["beyond_horizon_years"] == 10.0 or entry["limit"] is None
     assert iv["standard"]["template"] == "CHN60"
@@ -159,8 +164,13 @@ def test_candidates_wear_compared_over_the_same_traffic_and_not_worse(worn_advic
     assert wc["current"]["passes"] == pytest.approx(wc["recommended"]["passes"], rel=1e-9)
     assert wc["current"]["steps"] == wc["recommended"]["steps"]
     assert wc["change"] == pytest.approx(wc["recommended"]["depth_mm_per_mgt"] / wc["current"]["depth_mm_per_mgt"] - 1.0)
-    assert f"predicted wear rate {100.0 * wc['change']:+.0f} %" in worn_advice.rationale
-    assert ("no design found" in worn_advice.rationale) == (wc["change"] > 0.0)
+    # issue 13 §4: the rationale gives the ensemble's P50 change and whether it is significant
+    c = wc["change_ensemble"]
+    assert c["members"] >= 5 and c["p10"] <= c["p50"] <= c["p90"]
+    assert wc["significant"] == (abs(c["p50"]) > 0.5 * (c["p90"] - c["p10"]))
+    assert f"predicted wear rate {100.0 * c['p50']:+.0f} %" in worn_advice.rationale
+    assert ("no significant difference" in worn_advice.rationale) == (not wc["significant"])
+    assert ("no design found" in worn_advice.rationale) == (wc["significant"] and c["p50"] > 0.0)
 
 
 def test_crown_start_competes_as_a_candidate_and_least_wear_is_chosen():
@@ -172,24 +182,32 @@ def test_crown_start_competes_as_a_candidate_and_least_wear_is_chosen():
     from dataclasses import replace
 
     from railprof_core.advice.recommend import CROWN_CANDIDATE, _acceptable
-    from railprof_core.optimise.schemes import WEAR_RESOLUTION
 
     params = replace(AdviceParameters.quick(), verify_crown=True, crown_candidates=2)
     a = advise_section(sample_campaign(), "S1-R300", params=params, seed=0)
     rec = a.recommendation
     why = next(r for r in rec.reasons if r.startswith("the high rail's design starts from a crown"))
-    listed = dict((m[0], float(m[1])) for m in re.findall(r"(R\d+@[+-]\d+\.\d) ([+-]\d+) %", why))
+    listed = dict((m[0], (float(m[1]), m[2])) for m in
+                  re.findall(r"(R\d+@[+-]\d+\.\d) ([+-]\d+) % \(P10–P90 [^,]+, ([a-z ]+)\)", why))
     assert len(listed) == 2 and "least-wearing" in why and "of the 2 closest" in why
     radius, centre = re.search(r"radius (\d+) mm centred at ([+-]\d+\.\d) mm", why).groups()
-    # least wear to WEAR_RESOLUTION (5 % of the least rate), the listed changes rounded to 1 %
-    assert listed[f"R{radius}@{centre}"] <= min(listed.values()) + 100.0 * WEAR_RESOLUTION + 1.0
+    # each crown's change against the current rails over the ensemble, with its verdict; the rule
+    # between them (least P50, ties within the spread to the closer Δr) is least_wearing's
+    # (tests/test_advice_ensemble.py)
+    assert f"R{radius}@{centre}" in listed
+    assert {v for _, v in listed.values()} <= {"significant", "no significant difference"}
     crown = [c for c in rec.candidates if c is not None and c.name == CROWN_CANDIDATE]
     assert len(crown) == 1 and crown[0].wear is not None and crown[0].dynamics is not None
     verified = [c for c in rec.candidates if c is not None and c.wear is not None and _acceptable(c, rec.dynamics_current)]
     assert len(verified) >= 2
     chosen = rec.candidates[rec.chosen]
-    least = min(c.wear.rate.depth_mm_per_mgt for c in verified)
-    assert chosen in verified and chosen.wear.rate.depth_mm_per_mgt <= least * (1.0 + WEAR_RESOLUTION)
+    assert chosen in verified
+    # the chosen one is among those that wear least over the ensemble: no verified candidate's P50
+    # lies significantly below it
+    from railprof_core.advice.ensemble import compare
+    for c in verified:
+        diff = compare(c.wear.members, chosen.wear.members)
+        assert diff is None or not (diff.significant and diff.change.p50 < 0.0), c.name
     assert a.data["chosen_scheme"] == chosen.name
     for design in rec.rails.values():
         assert design.added_metal_mm < 2e-3 and design.max_removal_mm > 0.0

@@ -162,8 +162,14 @@ def _rationale(diag: SectionDiagnosis, rec: Recommendation) -> tuple[str, list[s
     k0, k1 = diag.current.equivalent_conicity, rec.recommended.equivalent_conicity
     parts.append(f"conicity {k0:.3f} → {k1:.3f}")
     new = rec.wear_recommended
-    change = rec.wear_change()
-    if change is not None and math.isfinite(change):
+    change, sig = rec.wear_change(), rec.wear_significance()
+    if sig is not None:  # the ensemble's P50 change, member by member, and whether it exceeds the spread
+        c = sig.change
+        verdict = ("no significant difference" if not sig.significant else "lower" if c.p50 < 0.0
+                   else "higher: no design found that lowers it")
+        parts.append(f"predicted wear rate {100.0 * c.p50:+.0f} % (P10–P90 {100.0 * c.p10:+.0f}…{100.0 * c.p90:+.0f} %, "
+                     f"{verdict})")
+    elif change is not None and math.isfinite(change):
         parts.append(f"predicted wear rate {100.0 * change:+.0f} %" + (" (no design found that lowers it)"
                                                                         if change > 0.0 else ""))
     if cur is not None and new is not None:
