@@ -2,31 +2,50 @@
 
 ``make test`` runs ``pytest -n 2 --dist loadgroup --no-loadscope-reorder``: each xdist worker is a
 process with its own session, so a module- or session-scoped fixture is computed once *per worker
-that runs a test needing it*. :func:`pytest_collection_modifyitems` therefore puts every test that
-shares a costly fixture into one ``xdist_group`` (one worker):
+that runs a test needing it*. :func:`pytest_collection_modifyitems` therefore puts the tests that
+share such a fixture into one ``xdist_group`` (one worker), and lets every other test go wherever a
+worker is free:
 
-* a module with module-scoped fixtures is one group (the fixtures are built once), except where
-  :data:`SPLIT_BY_FIXTURE` names fixtures whose tests may go to different workers (each fixture's
-  tests are one group there: the two hindcast fixtures run side by side);
+* the tests using one module-scoped fixture are one group (``path::fixture``); a test using two
+  joins their groups. So the two hindcast fixtures run side by side on the two workers, and the
+  tests of a module that need none of its fixtures are spread;
+* a module that reaches fixtures through ``request.getfixturevalue`` (invisible before the test
+  runs) is one group as a whole;
 * the tests using a session fixture of this file listed in :data:`SHARED` are one group across
-  modules;
-* every other test is scheduled on its own.
+  modules.
 
-The groups known to be long (:data:`LONG_FIRST`, measured) are sent first, so that the other worker
-works through the short ones meanwhile. The order only balances the workers; what runs is the same.
+The groups and tests known to be long (:data:`LONG_FIRST`, from ``--durations``) are sent first,
+longest first, so that the workers end together. The order only balances the workers: what runs,
+and each test's fixtures, are the same as in a plain ``pytest`` run.
 """
 from __future__ import annotations
 
-import pytest
+from pathlib import Path
 
-#: module -> fixtures whose users are grouped per fixture (not the module as a whole)
-SPLIT_BY_FIXTURE = {"tests/test_hindcast.py": ("twin", "three")}
+import pytest
 
 #: session fixtures of this file whose users, in whatever module, form one group
 SHARED = {"bag_quick_advice": "bag-quick-advice"}
 
-#: groups in the order they are sent first (longest first, from --durations on 2 cores)
-LONG_FIRST = ("tests/test_hindcast.py::three", "tests/test_hindcast.py::twin")
+#: groups (``path::fixture``) and ungrouped tests (node ids) sent first, in this order: the longest
+#: first (``--durations`` of a plain run: seconds of one core on a loaded machine)
+LONG_FIRST = (
+    "tests/test_hindcast.py::three",  # 1666 s
+    "tests/test_advice_section.py::worn_advice",  # 105 s + 198 s (test_pure_function_of_its_inputs)
+    "tests/test_hindcast.py::twin",  # 221 s
+    "tests/test_advice_section.py::test_crown_start_competes_as_a_candidate_and_least_wear_is_chosen",  # 203 s
+    "tests/test_optimise_wheel.py::reduced_run",  # 188 s
+    "tests/test_optimise_cli.py::worn",
+    "tests/ros/test_nodes.py::test_advise_section_from_the_store",  # 93 s
+    "tests/test_optimise_cli.py::test_nsga2_against_the_high_rail_wear_number",  # 67 s
+    "tests/test_optimise_nsga.py::test_rail_pair_rrd_vs_wear_front",  # 55 s
+    "tests/test_optimise_cli.py::test_optimise_wheel_json_and_saved_designs",  # 43 s
+    "tests/test_advice_section.py::test_r650_worn_section_gets_grinding_that_removes_both_rails_jumps",  # 41 s
+    "tests/test_wear_to_limit.py::run",  # 37 s + 36 s
+    "tests/test_wear_checkpoint.py::test_interrupted_run_resumes_to_the_same_result",  # 33 s
+    "tests/test_advice_report.py::sample_run",
+    "tests/test_wear_prediction.py",
+)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -76,13 +95,19 @@ def _module(item: pytest.Item) -> str:
     return item.nodeid.split("::", 1)[0]
 
 
+def _dynamic(path: Path, seen: dict[Path, bool]) -> bool:
+    """True when the module at ``path`` calls ``request.getfixturevalue``."""
+    if path not in seen:
+        try:
+            seen[path] = "getfixturevalue" in path.read_text()
+        except OSError:
+            seen[path] = False
+    return seen[path]
+
+
 def pytest_collection_modifyitems(config, items):
     if not getattr(config.option, "loadgroup", False) and config.getoption("dist", "no") != "loadgroup":
         return  # (an xdist worker has dist "no" and the option loadgroup)
-    # a module is one group when any of its tests uses a module-scoped fixture (some are reached
-    # only through request.getfixturevalue, so the whole module goes together)
-    broad = {item.nodeid: _broad_fixtures(item) for item in items}
-    grouped_modules = {_module(item) for item in items if any(sc == "module" for sc, _ in broad[item.nodeid])}
     parent: dict[str, str] = {}
 
     def root(label: str) -> str:
@@ -90,29 +115,28 @@ def pytest_collection_modifyitems(config, items):
             label = parent[label]
         return label
 
-    touched = {}
+    first: dict[str, str | None] = {}
+    dynamic: dict[Path, bool] = {}
     for item in items:
-        module, names = _module(item), {n for _, n in broad[item.nodeid]}
-        labels = [SHARED[n] for n in sorted(names) if n in SHARED]
-        if module in SPLIT_BY_FIXTURE:
-            labels += [f"{module}::{n}" for n in SPLIT_BY_FIXTURE[module] if n in names]
-        elif module in grouped_modules:
+        module, broad = _module(item), _broad_fixtures(item)
+        labels = [SHARED[n] for sc, n in broad if n in SHARED]
+        if _dynamic(item.path, dynamic):  # (its tests' fixtures are not all listed)
             labels.append(module)
+        else:
+            labels += [f"{module}::{n}" for sc, n in broad if sc == "module"]
         for label in labels:
             parent.setdefault(label, label)
-        for label in labels[1:]:  # tests sharing fixtures of two groups join them
+        for label in labels[1:]:  # a test using fixtures of two groups joins them
             a, b = root(labels[0]), root(label)
             if a != b:
                 parent[b] = a
-        touched[item.nodeid] = labels[0] if labels else None
-    rank: dict[str, int] = {}
-    for i, label in enumerate(LONG_FIRST):
-        if label in parent:
-            rank.setdefault(root(label), i)
-    groups = {}
+        first[item.nodeid] = labels[0] if labels else None
+    group = {item.nodeid: root(first[item.nodeid]) if first[item.nodeid] else None for item in items}
     for item in items:
-        g = root(touched[item.nodeid]) if touched[item.nodeid] else None
-        groups[item.nodeid] = g
-        if g is not None:
-            item.add_marker(pytest.mark.xdist_group(g))
-    items.sort(key=lambda it: rank.get(groups[it.nodeid], len(LONG_FIRST)))  # stable: the rest keep their order
+        if group[item.nodeid] is not None:
+            item.add_marker(pytest.mark.xdist_group(group[item.nodeid]))
+    # what each unit of work is known as in LONG_FIRST: its group's labels, or the test's node id
+    rank: dict[str, int] = {}
+    for i, key in enumerate(LONG_FIRST):
+        rank.setdefault(root(key) if key in parent else key, i)
+    items.sort(key=lambda it: rank.get(group[it.nodeid] or it.nodeid, len(LONG_FIRST)))  # stable
