@@ -116,11 +116,11 @@ def _decision(advice) -> dict:
             "limits": [d["interval"][k]["limit"] for k in ("current", "standard", "recommended")]}
 
 
-def test_the_recommendation_does_not_move_under_a_1e_9_mm_perturbation(campaign):
+def test_the_recommendation_does_not_move_under_a_1e_9_mm_perturbation(campaign, bag_quick_advice):
     """Issue 13 §4: every input profile changed by 1e-9 mm (a hundred-millionth of the 0.01 mm
     resolution of a MiniProf) gives the same recommendation: outcome, chosen scheme, significance,
     removal per rail to 0.01 mm and the governing limits."""
-    base = advise_section(campaign, "S3-R650", quick=True)
+    base = bag_quick_advice("S3-R650")  # advise_section(campaign, "S3-R650", quick=True), shared (conftest.py)
     moved = advise_section(_perturbed(campaign, 1e-9), "S3-R650", quick=True)
     assert base.status == moved.status == "advised"
     assert _decision(moved) == _decision(base)
