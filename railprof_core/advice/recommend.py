@@ -856,11 +856,24 @@ def recommend(diag: SectionDiagnosis, params: AdviceParameters, *, seed: int = 0
     if err:
         wear_errors.append(f"standard template (comparison): {err}")
     note("wear to the limit, current rails and standard template")
+    # the template's own contact jump with the fleet's wheels: where it exceeds the trigger already,
+    # the standard practice's interval is its wear limits' (the practice grinds to the template
+    # whatever the wheels), and the advice says that the template does not match them
+    try:
+        std_jump = max(j[0] for j in design_jumps(diag, standard, params).values())
+    except RailprofError:
+        std_jump = math.nan
+    std_jump_limit = a.jump_limit_mm if not std_jump > a.jump_limit_mm else math.inf
     (wear_current, err), (wear_standard, err_std) = parallel_map(
-        lambda job: interval_to_limit(diag, *job[0], limits, params, a.jump_limit_mm, ensemble=job[1]),
-        [(rails_now, compared), ((standard["high"], standard["low"]), compared_standard)])
+        lambda job: interval_to_limit(diag, *job[0], limits, params, job[2], ensemble=job[1]),
+        [(rails_now, compared, a.jump_limit_mm),
+         ((standard["high"], standard["low"]), compared_standard, std_jump_limit)])
     wear_errors += [f"current rails: {err}"] if err else []
     wear_errors += [f"standard template: {err_std}"] if err_std else []
+    if math.isinf(std_jump_limit):
+        wear_errors.append(f"standard template: its tread contact jump with the fleet's wheels is {std_jump:.1f} mm "
+                           f"from the start, above the {a.jump_limit_mm:.1f} mm trigger; its interval is that of the "
+                           "wear limits")
     if not a.grinding_needed:
         return Recommendation(a, None, (), None, {}, None, None, None, wear_current, None,
                               ("no grinding needed: the rails are within limits and match the fleet's wheels",),
