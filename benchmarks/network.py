@@ -20,9 +20,15 @@ Prints one JSON object: ``sections``, ``mode``, ``sections_per_hour_workers_1``,
 machine is shared: read the rates against it), and the compile figures.
 Run: ``.venv/bin/python benchmarks/network.py [--quick] [--sections N] [--campaigns 1|2] [--no-compile-check]``.
 
-Measured 2026-12-20 on the 2-core development machine, shared with other agents' work (load
-average about 1 before the runs, i.e. one of the two cores mostly busy elsewhere):
-see the note of issue 15 for the figures (``--quick --sections 6``).
+Measured 2026-12-20 00:13–00:52 UTC, ``--quick --sections 4`` (L01-R250 … L04-R307, two
+campaigns), on the 2-core development machine shared with other agents' test suites: load average
+4.7 before and 7.3 after (two to three times more runnable work than cores), so the rates and the
+scaling say little about the engine: 19.8 sections/h at 1 worker (728 s), 21.8 at 2 (659 s),
+scaling efficiency 0.55; peak RSS 640 MB per worker (and 640 MB in-process at 1 worker). Numba:
+a cold cache compiled 136 kernels in 56.5 s of compiler-lock time, the warm cache loaded them in
+0.6 s and compiled none: 55.9 s saved at each worker start under that load (the first quick
+section, imports included, 379 s cold against 324 s warm). Full mode and the 24 sections were not
+run here (many minutes per section); run them on a quiet machine.
 """
 
 from __future__ import annotations
