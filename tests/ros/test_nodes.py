@@ -336,7 +336,8 @@ def test_advise_section_from_the_store(tmp_path, ros_context_factory, node_facto
     client = node.create_client(AdviseSection, "/railprof/advise_section")
     with spinning(ctx_adv, advisor), spinning(ctx_cli, node):
         assert client.wait_for_service(timeout_sec=10.0)
-        res = client.call(AdviseSection.Request(section_id="S3-R650", publish=True, seed=1), timeout_sec=120.0)
+        # a quick section: minutes on a shared 2-core machine (120 s timed out at load 6)
+        res = client.call(AdviseSection.Request(section_id="S3-R650", publish=True, seed=1), timeout_sec=900.0)
         assert res.success, res.message
         missing = client.call(AdviseSection.Request(section_id="S9-NOWHERE"), timeout_sec=60.0)
         assert not missing.success and "S9-NOWHERE" in missing.message
