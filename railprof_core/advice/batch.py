@@ -18,7 +18,6 @@ import os
 import pickle
 import tempfile
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -28,20 +27,14 @@ from .. import __version__
 from ..campaign.model import Campaign
 from ..parallel import as_done
 from .recommend import AdviceParameters
-from .report import figure_stem
-from .section import SectionAdvice, advise_section, failed_entry, input_hash
+from .report import figure_stem, json_default
+from .section import SectionAdvice, advise_section, failed_entry, input_hash, provenance, run_parameters
 
 if TYPE_CHECKING:
     from distributed import Client
 
 RESULTS_DIR = "sections"
 """The folder of the per-section results inside ``out_dir``."""
-
-
-def parameters(quick: bool, params: AdviceParameters | None) -> AdviceParameters:
-    """The parameters :func:`~.section.advise_section` runs with."""
-    p = params or (AdviceParameters.quick() if quick else AdviceParameters())
-    return replace(p, quick_mode=True) if quick and not p.quick_mode else p
 
 
 def run_key(inputs_all: str, params: dict, quick: bool, seed: int, software_version: str) -> str:
@@ -74,7 +67,7 @@ def store_result(advice: SectionAdvice, folder: Path) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     stem = figure_stem(advice.section_id)
     _write_atomic(folder / f"{stem}.json", json.dumps(advice.to_dict(), indent=1, allow_nan=False,
-                                                      default=lambda v: v.tolist()).encode())
+                                                      default=json_default).encode())
     _write_atomic(folder / f"{stem}.pickle", pickle.dumps(advice, protocol=pickle.HIGHEST_PROTOCOL))
 
 
@@ -104,10 +97,8 @@ def _failed(campaign: Campaign, section_id: str, p: AdviceParameters, seed: int,
     why = (f"the worker running it died ({name}: {exc})" if name == "KilledWorker"
            else f"its task failed ({name}: {exc})")
     msg = f"{why}; the other sections are unaffected"
-    prov = {"inputs": input_hash(campaign, section_id), "parameters": p.to_dict(), "quick": p.quick_mode,
-            "seed": int(seed), "software_version": __version__, "campaign": campaign.name}
     return SectionAdvice(section_id, "not analysed", False, f"not analysed: {msg}", failed_entry(section_id, msg),
-                         prov, error=msg)
+                         provenance(campaign, section_id, p, seed), error=msg)
 
 
 def advise_sections(campaign: Campaign, section_ids: list[str], *, quick: bool = False, seed: int = 0,
@@ -120,7 +111,7 @@ def advise_sections(campaign: Campaign, section_ids: list[str], *, quick: bool =
     same run key is loaded instead. A task that raises or whose worker dies gives that section
     "not analysed" with the reason; the others go on. ``on_done(advice, resumed)`` is called in
     this process as each section is finished or loaded."""
-    p = parameters(quick, params)
+    p = run_parameters(quick, params)
     folder = Path(out_dir) / RESULTS_DIR if out_dir is not None else None
     results: dict[str, SectionAdvice] = {}
     if resume and folder is not None:
@@ -143,4 +134,4 @@ def advise_sections(campaign: Campaign, section_ids: list[str], *, quick: bool =
     return [results[sid] for sid in section_ids]
 
 
-__all__ = ["RESULTS_DIR", "advise_sections", "load_result", "parameters", "run_key", "store_result"]
+__all__ = ["RESULTS_DIR", "advise_sections", "load_result", "run_key", "store_result"]

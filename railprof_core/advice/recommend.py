@@ -24,7 +24,7 @@ from ..frames import Side
 from ..optimise.mars import MarsOptions
 from ..optimise.objective import rrd_misfit
 from ..optimise.parametrise import GrindingReport, RailDesignRegion, grinding_report
-from ..optimise.schemes import (JUMP_RESOLUTION_MM, WEAR_RESOLUTION, ControlPointSet, SchemeSelection, WearRate,
+from ..optimise.schemes import (JUMP_RESOLUTION_MM, ControlPointSet, SchemeSelection, WearRate,
                                 design_schemes, is_feasible, least_wear, prediction_wear_rate, rank_key)
 from ..optimise.targets import TargetRRD, seed000_targets
 from ..profiles import Profile
@@ -787,7 +787,7 @@ def least_wearing(checks: list[WearCheck | None]) -> list[int]:
     """Indices of the checks that wear least: the one with the least P50 deepest-wear rate over its
     ensemble, and every other whose change from it is not significant (:func:`~.ensemble.compare`:
     no larger than the ensemble spread), so that contact quality decides between them; without
-    ensembles the least deepest-wear rate to :data:`WEAR_RESOLUTION` (:func:`least_wear`)."""
+    ensembles the least deepest-wear rate to :data:`~railprof_core.optimise.schemes.WEAR_RESOLUTION` (:func:`least_wear`)."""
     p50 = {i: Spread.of([m.rate.depth_mm_per_mgt for m in c.members]) for i, c in enumerate(checks) if c is not None}
     if not p50 or any(v is None for v in p50.values()):
         return least_wear([c.rate if c is not None else None for c in checks])

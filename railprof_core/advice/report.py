@@ -40,11 +40,12 @@ def advice_document(advices: list[SectionAdvice], campaign_name: str, source: st
 
 
 def write_json(doc: dict, path: Path) -> Path:
-    path.write_text(json.dumps(doc, indent=1, default=_json_default, allow_nan=False))
+    path.write_text(json.dumps(doc, indent=1, default=json_default, allow_nan=False))
     return path
 
 
-def _json_default(v):
+def json_default(v):
+    """numpy scalars and arrays as JSON numbers and lists (``json.dumps(default=...)``)."""
     if isinstance(v, np.generic):
         return v.item()
     if isinstance(v, np.ndarray):

@@ -331,6 +331,20 @@ def calibrate(campaign: Campaign, section_id: str, vehicle: str, params: AdviceP
                                f"hindcast {last.from_campaign} → {last.to_campaign}")
 
 
+def run_parameters(quick: bool, params: AdviceParameters | None) -> AdviceParameters:
+    """The parameters a section is advised with: ``params`` (default the full run's, or
+    :meth:`AdviceParameters.quick`), in quick mode when ``quick``."""
+    p = params or (AdviceParameters.quick() if quick else AdviceParameters())
+    return replace(p, quick_mode=True) if quick and not p.quick_mode else p
+
+
+def provenance(campaign: Campaign, section_id: str, params: AdviceParameters, seed: int) -> dict:
+    """What a section's advice was computed from: the inputs' hashes (:func:`input_hash`), the
+    parameters, quick mode, the seed, the software version and the campaign's name."""
+    return {"inputs": input_hash(campaign, section_id), "parameters": params.to_dict(), "quick": bool(params.quick_mode),
+            "seed": int(seed), "software_version": __version__, "campaign": campaign.name}
+
+
 def advise_section(campaign: Campaign, section_id: str, quick: bool = False, seed: int = 0,
                    params: AdviceParameters | None = None, progress=None) -> SectionAdvice:
     """Diagnose, design, verify and recommend for one section of a campaign (seed 000 §4).
@@ -342,11 +356,8 @@ def advise_section(campaign: Campaign, section_id: str, quick: bool = False, see
     ``progress(label)`` is called before each long step.
     """
     t0 = time.perf_counter()
-    p = params or (AdviceParameters.quick() if quick else AdviceParameters())
-    if quick and not p.quick_mode:
-        p = replace(p, quick_mode=True)
-    prov = {"inputs": input_hash(campaign, section_id), "parameters": p.to_dict(), "quick": bool(quick),
-            "seed": int(seed), "software_version": __version__, "campaign": campaign.name}
+    p = run_parameters(quick, params)
+    prov = provenance(campaign, section_id, p, seed)
     try:
         section = campaign.section(section_id)
         veh = vehicle_for(section, p)
@@ -373,4 +384,4 @@ def advise_section(campaign: Campaign, section_id: str, quick: bool = False, see
 
 
 __all__ = ["DAYS_PER_MONTH", "DAYS_PER_YEAR", "SectionAdvice", "advise_section", "calibrate", "failed_entry", "input_hash", "interval_dict",
-           "interval_text"]
+           "interval_text", "provenance", "run_parameters"]
