@@ -784,20 +784,22 @@ class Recommendation:
 
 
 def least_wearing(checks: list[WearCheck | None]) -> list[int]:
-    """Indices of the checks that wear least: the one with the least P50 deepest-wear rate over its
-    ensemble, and every other whose change from it is not significant (:func:`~.ensemble.compare`:
-    no larger than the ensemble spread), so that contact quality decides between them; without
-    ensembles the least deepest-wear rate to :data:`~railprof_core.optimise.schemes.WEAR_RESOLUTION` (:func:`least_wear`)."""
-    p50 = {i: Spread.of([m.rate.depth_mm_per_mgt for m in c.members]) for i, c in enumerate(checks) if c is not None}
-    if not p50 or any(v is None for v in p50.values()):
+    """Indices of the checks that wear least: every one that no other wears significantly less than,
+    member by member (:func:`~.ensemble.compare`: a P50 change beyond the ensemble's spread), so
+    that contact quality decides between them; without ensembles the least deepest-wear rate to
+    :data:`~railprof_core.optimise.schemes.WEAR_RESOLUTION` (:func:`least_wear`)."""
+    known = [i for i, c in enumerate(checks) if c is not None]
+    if not known or any(Spread.of([m.rate.depth_mm_per_mgt for m in checks[i].members]) is None for i in known):
         return least_wear([c.rate if c is not None else None for c in checks])
-    best = min(p50, key=lambda i: p50[i].p50)
-    out = []
-    for i in p50:
-        diff = compare(checks[i].members, checks[best].members) if i != best else None
-        if i == best or diff is None or not diff.significant:
-            out.append(i)
-    return out
+
+    def beaten(i: int) -> bool:
+        for j in known:
+            diff = compare(checks[j].members, checks[i].members) if j != i else None
+            if diff is not None and diff.significant and diff.change.p50 < 0.0:
+                return True
+        return False
+    out = [i for i in known if not beaten(i)]
+    return out or [min(known, key=lambda i: float(np.median([m.rate.depth_mm_per_mgt for m in checks[i].members])))]
 
 
 def _schemes(diag: SectionDiagnosis, a: Assessment, sets: list[ControlPointSet], params: AdviceParameters,
@@ -1021,7 +1023,8 @@ def _least_wearing_crown(diag: SectionDiagnosis, starts: tuple[CrownStart, ...],
                   f"the target Δr (predicted deepest-wear rate against the current rails: {listed})"), wear[best.label]
 
 
-LEAST_WEAR_RULE = "the least P50 over the ensemble, a difference within the ensemble's spread counting as none"
+LEAST_WEAR_RULE = ("none wearing significantly more than another: a P50 change, member by member, within the "
+                   "ensemble's spread counts as none")
 
 
 def _change_text(w: WearCheck, ref: WearCheck) -> str:
