@@ -59,7 +59,8 @@ def rtps_discovery_port(domain_id: int, participant_id: int = 0) -> int:
     return 7400 + 250 * domain_id + 10 + 2 * participant_id
 
 
-def _port_in_use(port: int) -> bool:
+def port_in_use(port: int) -> bool:
+    """Whether a UDP port on 127.0.0.1 is bound by another socket (a DDS participant's)."""
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         try:
             s.bind(("127.0.0.1", port))
@@ -76,7 +77,7 @@ def pick_domain_id(seed: int | None = None) -> int:
     start = seed % span
     for k in range(span):
         d = _DOMAIN_LO + (start + k) % span
-        if not _port_in_use(rtps_discovery_port(d)):
+        if not port_in_use(rtps_discovery_port(d)):
             return d
     return _DOMAIN_LO + start
 

@@ -9,10 +9,8 @@ never share a domain whatever the probe finds, and the probe keeps them off othe
 """
 from __future__ import annotations
 
-import errno
 import math
 import os
-import socket
 import time
 from collections.abc import Callable, Iterator
 
@@ -34,18 +32,9 @@ def _xdist_domain_id() -> int | None:
     start = os.getppid() % len(ids)  # the controller's pid: concurrent runs start apart
     order = ids[start:] + ids[:start]
     for d in order:
-        if not _port_in_use(env.rtps_discovery_port(d)):
+        if not env.port_in_use(env.rtps_discovery_port(d)):
             return d
     return order[0]
-
-
-def _port_in_use(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        try:
-            s.bind(("127.0.0.1", port))
-        except OSError as exc:
-            return exc.errno == errno.EADDRINUSE
-    return False
 
 
 _WORKER_DOMAIN = _xdist_domain_id()
