@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from railprof_core.advice.recommend import AdviceParameters
-from railprof_core.advice.section import advise_section
+from railprof_core.advice.section import advise_section, input_hash
 from railprof_core.campaign.model import Campaign, Section
 from railprof_core.campaign.sample import sample_campaign
 
@@ -106,8 +106,9 @@ def test_pure_function_of_its_inputs(worn_advice):
     again = advise_section(sample_campaign(), "S1-R300", quick=True, seed=0)
     assert again.provenance == worn_advice.provenance
     assert again.data == worn_advice.data
-    other = advise_section(sample_campaign(seed=8), "S1-R300", quick=True, seed=0)
-    assert other.provenance["inputs"]["rails"] != worn_advice.provenance["inputs"]["rails"]
+    other = input_hash(sample_campaign(seed=8), "S1-R300")  # other measurements: other rails' hash
+    assert other["rails"] != worn_advice.provenance["inputs"]["rails"]
+    assert other["section"] == worn_advice.provenance["inputs"]["section"]
     assert worn_advice.provenance["software_version"] and worn_advice.provenance["parameters"]["quick_mode"]
 
 
